@@ -120,10 +120,11 @@ def _on_stretch(s: np.ndarray, x: np.ndarray, s_a: float, s_b: float):
 
 
 def quality_function(timeseries: dict, route, criterion: str = "QF1",
-                     settings: ObjectiveSettings = ObjectiveSettings()) -> float:
-    """QF1 [m/s^3], QF2 [m/s^3] or ACC [m/s^2] of a run over ``route.qf_stretch``."""
+                     settings: ObjectiveSettings = ObjectiveSettings(), stretch=None) -> float:
+    """QF1 [m/s^3], QF2 [m/s^3] or ACC [m/s^2] of a run over ``route.qf_stretch``, or over
+    ``stretch = (s_a, s_b)`` [m] (e.g. the TC alone)."""
     x = np.abs(signal_of(timeseries, criterion, settings))
-    s_a, s_b = route.qf_stretch
+    s_a, s_b = route.qf_stretch if stretch is None else stretch
     s_w, x_w = _on_stretch(np.asarray(timeseries["s"], dtype=float), x, s_a, s_b)
     if not np.all(np.isfinite(x_w)):
         raise ValueError("the time series holds non-finite values on the QF stretch")

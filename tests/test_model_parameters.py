@@ -73,3 +73,39 @@ def test_track_errors(tmp_path):
         load_track(path)
     with pytest.raises(ValueError, match="no such parameter file"):
         load_track(tmp_path / "missing.yaml")
+
+
+def test_a_variant_extends_the_base_file(tmp_path):
+    base = load_vehicle(builtin("vehicle", "freight_2axle"))
+    steep = load_vehicle(builtin("vehicle", "variants/rail_1in20"))
+    assert steep.rail_inclination == "1:20" and base.rail_inclination == "1:40"
+    same = {k: v for k, v in vars(steep).items() if k not in ("rail_inclination", "name", "source")}
+    assert same == {k: v for k, v in vars(base).items() if k in same}
+    assert steep.source.endswith("(extending " + str(builtin("vehicle", "variants/../freight_2axle")) + ")")
+    # a mapping is merged key by key, a value replaces; a missing base or a cycle is named
+    (tmp_path / "a.yaml").write_text("extends: b.yaml\n")
+    (tmp_path / "b.yaml").write_text("extends: a.yaml\n")
+    with pytest.raises(ValueError, match=r"b\.yaml: key 'extends': circular extends chain: "
+                       r"\S*a\.yaml -> \S*b\.yaml -> \S*a\.yaml"):
+        load_vehicle(tmp_path / "a.yaml")
+    (tmp_path / "c.yaml").write_text("extends: nowhere.yaml\n")
+    with pytest.raises(ValueError, match=r"c\.yaml: key 'extends': no such parameter file"):
+        load_vehicle(tmp_path / "c.yaml")
+
+
+def test_a_changed_base_changes_the_study_fingerprint(tmp_path):
+    import hashlib
+    from tcsim.study.schema import _digest, load_study
+    # files that extend nothing keep the plain sha256 of their bytes (older journals stay valid)
+    for path in builtin("vehicle", "freight_2axle").parents[1].glob("*_models/*.yaml"):
+        assert _digest(path) == hashlib.sha256(path.read_bytes()).hexdigest()
+    data = _vehicle_dict()
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(data))
+    (tmp_path / "car.yaml").write_text("extends: base.yaml\ncontact: {gauge_m: 1.44}\n")
+    repo = builtin("vehicle", "freight_2axle").parents[1]
+    study = tmp_path / "s.yaml"
+    study.write_text(f"extends: {repo / 'studies' / 'route01.yaml'}\nvehicle: {tmp_path / 'car.yaml'}\n")
+    before = load_study(study).fingerprint()
+    data["contact"]["friction_coefficient"] = 0.2
+    (tmp_path / "base.yaml").write_text(yaml.safe_dump(data))
+    assert load_study(study).fingerprint() != before

@@ -14,6 +14,7 @@ from scipy import signal
 
 from tcsim.study import runner
 from tcsim.study.cli import main
+from tcsim.study.report import penalty_peaks
 from tcsim.study.schema import load_study
 
 REPO = Path(__file__).resolve().parents[1]
@@ -60,13 +61,17 @@ class FakeSimulation:
         return result
 
 
-@pytest.fixture
-def fake(monkeypatch):
-    sim = FakeSimulation()
+def use_simulator(monkeypatch, sim):
+    """The runner simulates with ``sim`` and needs no vehicle or track files."""
     monkeypatch.setattr(runner, "simulate", sim)
     monkeypatch.setattr(runner, "load_models",
                         lambda study: (SimpleNamespace(contact_distance=1.5), None))
     return sim
+
+
+@pytest.fixture
+def fake(monkeypatch):
+    return use_simulator(monkeypatch, FakeSimulation())
 
 
 def study_file(folder: Path, name="short.yaml", i_lim=12, extra=""):
@@ -140,10 +145,24 @@ def test_multi_route_study_writes_table2_report(tmp_path, fake):
     for r in rows:
         assert float(r["QF_optimum"]) <= float(r["QF_initial"])
         assert r["coefficients"].startswith("A5=") and float(r["l0"]) == 30.0
+        records = [json.loads(line) for line in open(tmp_path / "multi" / r["route"] / "evaluations.jsonl")]
+        best = min((rec for rec in records if rec["status"] == "ok"), key=lambda rec: rec["QF"])
+        assert int(r["best_evaluation"]) == best["i"]
+        assert int(r["penalty_peaks"]) == penalty_peaks(records)
+        a = {int(t.split("=")[0][1:]): float(t.split("=")[1]) for t in r["coefficients"].split(";")}
+        # g'(u) = 6 A3 + 24 A4 u + 60 A5 u^2 (IDZ=1, degree 5)
+        assert float(r["slope_start"]) == pytest.approx(6 * a[3], abs=1e-6)
+        assert float(r["slope_end"]) == pytest.approx(6 * a[3] + 24 * a[4] + 60 * a[5], abs=1e-5)
     assert "| a | QF1 | 5 |" in (tmp_path / "multi" / "report.md").read_text()
     (tmp_path / "multi" / "report.md").unlink()
     assert main(["report", str(tmp_path / "multi")]) == 0
     assert (tmp_path / "multi" / "report.md").exists()
+
+
+def test_penalty_peaks_count_runs_of_rejected_curves():
+    status = ["ok", "geometry", "geometry", "ok", "geometry", "ok", "ok", "geometry"]
+    assert penalty_peaks([{"status": s} for s in status]) == 3
+    assert penalty_peaks([{"status": "ok"}]) == 0
 
 
 def test_simulate_command_and_missing_best(tmp_path, fake, capsys):

@@ -176,17 +176,62 @@ def _validate(data, schema, source, prefix="", required=None):
     return out
 
 
+def _merge(base: dict, over: dict) -> dict:
+    """``over`` merged into a copy of ``base``, mappings key by key."""
+    out = dict(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            value = _merge(out[key], value)
+        out[key] = value
+    return out
+
+
+def parameter_layers(path) -> list:
+    """[(file, mapping)] of a parameter file and of the files it extends, the file itself first
+    (``extends: base.yaml``, relative to the file, as in study files); raises ValueError naming
+    the file on a missing file, bad YAML or a circular chain."""
+    layers, path = [], Path(path)
+    while True:
+        if not path.is_file():
+            where = f"{layers[-1][0]}: key 'extends'" if layers else str(path)
+            raise ValueError(f"{where}: no such parameter file: {path}")
+        seen = [f for f, _ in layers]
+        if path.resolve() in [f.resolve() for f in seen]:
+            names = " -> ".join(str(f) for f in [*seen, path])
+            raise ValueError(f"{seen[-1]}: key 'extends': circular extends chain: {names}")
+        try:
+            data = yaml.safe_load(path.read_text())
+        except yaml.YAMLError as error:
+            raise ValueError(f"{path}: not valid YAML: {error}") from None
+        if not isinstance(data, dict):
+            raise ValueError(f"{path}: top level: expected a mapping")
+        layers.append((path, data))
+        base = data.get("extends")
+        if base is None:
+            return layers
+        if not isinstance(base, str):
+            raise ValueError(f"{path}: key 'extends': expected a file name, got {base!r}")
+        path = path.parent / base
+
+
+def parameter_files(path) -> list:
+    """A parameter file and the files it extends, the file itself first."""
+    return [f for f, _ in parameter_layers(path)]
+
+
 def _read(path_or_dict):
+    """(mapping, source) of a parameter file, the files it extends merged under it; the source
+    names them all, so an error in a base file points there too."""
     if isinstance(path_or_dict, dict):
         return path_or_dict, "<dict>"
-    path = Path(path_or_dict)
-    if not path.is_file():
-        raise ValueError(f"{path}: no such parameter file")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as error:
-        raise ValueError(f"{path}: not valid YAML: {error}") from None
-    return data, str(path)
+    layers = parameter_layers(path_or_dict)
+    data = {}
+    for _, layer in reversed(layers):
+        data = _merge(data, {k: v for k, v in layer.items() if k != "extends"})
+    source = str(layers[0][0])
+    if len(layers) > 1:
+        source += " (extending " + " -> ".join(str(f) for f, _ in layers[1:]) + ")"
+    return data, source
 
 
 def load_vehicle(path_or_dict) -> VehicleParameters:

@@ -1,4 +1,4 @@
-"""``python -m tcsim.study run|simulate|report|validate|view``.
+"""``python -m tcsim.study run|simulate|compare|report|validate|view``.
 
 Exit codes: 0 done, 2 bad input (study file, missing results, no display, --scheduler
 without the dask extra or with no scheduler answering), 130 interrupted
@@ -77,6 +77,34 @@ def cmd_simulate(args) -> int:
     return 0
 
 
+def cmd_compare(args) -> int:
+    from tcsim.simulate import SimulationSettings
+    from tcsim.study.compare import compare, format_rows, parse_curve
+    from tcsim.study.schema import MultiStudy
+    os.environ.setdefault("EXUDYN_SUPPRESS_UI_WINDOW_OPEN", "1")
+    specs = args.curve or ["initial"]
+    studies = [_load(path) for path in args.studies]
+    for path, study in zip(args.studies, studies):  # every mistake before the first simulation
+        if isinstance(study, MultiStudy):
+            print(f"{path}: compare takes single-route studies", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        nyquist = 0.5 / SimulationSettings.from_dict(study.data["simulation"]).sampling_period
+        if not args.lowpass_hz < nyquist:
+            print(f"{path}: --lowpass-hz {args.lowpass_hz:g} is not below the time series' "
+                  f"Nyquist frequency {nyquist:g} Hz", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        for spec in specs:
+            try:
+                parse_curve(spec, study)
+            except ValueError as exc:
+                print(f"{path}: {exc}", file=sys.stderr)
+                return EXIT_BAD_INPUT
+    print(format_rows(compare(studies, specs, args.lowpass_hz, args.out)))
+    if args.out:
+        print(f"table: {args.out}")
+    return 0
+
+
 def cmd_report(args) -> int:
     from tcsim.study.report import report_folder
     for path in report_folder(args.folder):
@@ -111,6 +139,16 @@ def _positive(text: str) -> int:
         value = 0
     if value < 1:
         raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = 0.0
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
     return value
 
 
@@ -154,6 +192,21 @@ def parser() -> argparse.ArgumentParser:
     simulate.add_argument("--curve", choices=("initial", "best", "parabola"), default="initial")
     simulate.add_argument("--out", help="output folder (default <output>/simulate_<curve>)")
     simulate.set_defaults(func=cmd_simulate)
+
+    comp = sub.add_parser("compare", help="curves under several set-ups, every jerk measure",
+                          description="Simulate each curve under each study's set-up (vehicle, "
+                          "track, route) and read each run with the felt, plan and relative "
+                          "jerk: QF1, QF2, QF1 low-passed, the TC's share of QF1 and the "
+                          "trailing wheelset's hunting amplitude in the arc. Runs are kept in "
+                          "<output>/compare/ and reused.")
+    comp.add_argument("studies", nargs="+", help="single-route study files (YAML)")
+    comp.add_argument("--curve", action="append", metavar="CURVE",
+                      help="initial, parabola, best or coefficients 'A5=...;A4=...;A3=...' at "
+                      "the study's l0 (repeatable; default initial)")
+    comp.add_argument("--lowpass-hz", type=_positive_float, default=10.0, metavar="HZ",
+                      help="cut-off of the low-passed QF1 column (default 10 Hz)")
+    comp.add_argument("--out", help="also write the table as CSV here")
+    comp.set_defaults(func=cmd_compare)
 
     report = sub.add_parser("report", help="figures and tables again from saved results",
                             description="Redraw the figures of a study folder, or of every "

@@ -6,11 +6,27 @@ import csv
 import json
 from pathlib import Path
 
+from tcsim.optimize import STATUS_GEOMETRY
+from tcsim.study.journal import FILENAME, read_records
+from tcsim.study.runner import curve_of
+
 COLUMNS = ("route", "criterion", "degree", "R", "H_mm", "a_lim", "l0", "speed_kmh", "QF_initial",
-           "QF_optimum", "ratio", "QF_parabola", "ratio_parabola", "evaluations", "coefficients")
+           "QF_optimum", "ratio", "QF_parabola", "ratio_parabola", "evaluations",
+           "best_evaluation", "penalty_peaks", "slope_start", "slope_end", "coefficients")
 
 
-def _row(best: dict) -> dict:
+def penalty_peaks(records: list) -> int:
+    """Peaks of a search history (the paper's Fig. 4a): runs of consecutive evaluations whose
+    curve broke the geometric conditions and got the penalty QF."""
+    rejected = [r.get("status") == STATUS_GEOMETRY for r in records]
+    return sum(1 for k, bad in enumerate(rejected) if bad and (k == 0 or not rejected[k - 1]))
+
+
+def _row(best: dict, folder: Path) -> dict:
+    # the optimum's curvature slope at the TC's ends, k'(l) R l0 = g'(u): 0 for Bloss (smooth
+    # ends), 1 for the parabola; the paper's "bends in the terminal points"
+    curve = curve_of(best)
+    records = read_records(folder / best["name"] / FILENAME)
     coefficients = ";".join(f"A{j}={a:.7g}" for j, a in
                             sorted(best["coefficients"].items(), key=lambda kv: -int(kv[0])))
     return {
@@ -19,7 +35,10 @@ def _row(best: dict) -> dict:
         "l0": best["l0"], "speed_kmh": best["speed_kmh"], "QF_initial": best["QF_initial"],
         "QF_optimum": best["QF"], "ratio": best.get("ratio_initial"),
         "QF_parabola": best["QF_parabola"], "ratio_parabola": best.get("ratio_parabola"),
-        "evaluations": best["evaluations"], "coefficients": coefficients,
+        "evaluations": best["evaluations"], "best_evaluation": best.get("best_evaluation"),
+        "penalty_peaks": penalty_peaks(records) if records else None,
+        "slope_start": float(curve.g(0.0, 1)), "slope_end": float(curve.g(1.0, 1)),
+        "coefficients": coefficients,
     }
 
 
@@ -35,7 +54,7 @@ def write_report(folder, bests: list) -> tuple[Path, Path]:
     """report.csv (one row per route and criterion) and report.md (the same as a table)."""
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    rows = [_row(b) for b in bests]
+    rows = [_row(b, folder) for b in bests]
     csv_path, md_path = folder / "report.csv", folder / "report.md"
     with open(csv_path, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=COLUMNS)
@@ -43,7 +62,8 @@ def write_report(folder, bests: list) -> tuple[Path, Path]:
         writer.writerows(rows)
     heads = ("route", "criterion", "degree", "R [m]", "H [mm]", "a_lim [m/s^2]", "l0 [m]",
              "v [km/h]", "QF initial", "QF optimum", "optimum / initial", "QF parabola",
-             "optimum / parabola", "simulations", "optimum coefficients")
+             "optimum / parabola", "simulations", "optimum at evaluation", "penalty peaks",
+             "k' R l0 at start", "k' R l0 at end", "optimum coefficients")
     lines = [
         "# Optimization results (Table 2)", "",
         "QF in m/s^3 for QF1 and QF2 (m/s^2 for ACC); the parabola is the 3rd-degree parabola at "

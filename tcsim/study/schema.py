@@ -146,6 +146,16 @@ _REPLACED_WHOLE = {"route.initial_curve", "studies"}  # never merged key by key
 _MULTI_ONLY = ("studies", "scheduler")  # keys of a multi-route study's own file
 
 
+def _digest(path: Path) -> str:
+    """sha256 of a parameter file's bytes and, after them, of each file it extends."""
+    from tcsim.model.parameters import parameter_files
+    chain = parameter_files(path)
+    h = hashlib.sha256(chain[0].read_bytes())
+    for base in chain[1:]:
+        h.update(base.read_bytes())
+    return h.hexdigest()
+
+
 def scheduler_address(text: str) -> str:
     """A Dask scheduler address (SCHEME://HOST:PORT) or ``local``; raises ValueError."""
     if text == "local" or re.fullmatch(r"[a-z][a-z0-9+.-]*://[^\s/]+:\d+", text or ""):
@@ -219,8 +229,8 @@ class Study:
         for, so a journal stays valid when they change."""
         data = {k: self.data[k] for k in ("route", "simulation", "objective", "conditions")}
         data["tolerance"] = self.data["optimizer"]["penalty"]["tolerance"]
-        data["vehicle_file"] = hashlib.sha256(self.vehicle_path.read_bytes()).hexdigest()
-        data["track_file"] = hashlib.sha256(self.track_path.read_bytes()).hexdigest()
+        data["vehicle_file"] = _digest(self.vehicle_path)
+        data["track_file"] = _digest(self.track_path)
         text = json.dumps(data, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 

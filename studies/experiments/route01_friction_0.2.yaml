@@ -1,0 +1,3 @@
+# Route 1 of Table 2 with vehicle_models/variants/friction_0.2.yaml (docs/results.md, experiments).
+extends: ../route01.yaml
+vehicle: variants/friction_0.2.yaml

@@ -1,0 +1,146 @@
+"""Curves against set-ups: one simulation per (study file, curve), read with every jerk measure.
+
+The optimizer sees one number per run (its study's criterion and measure). To find out why a
+result differs from the paper, the same curve is run under other set-ups (study files that
+differ in the vehicle file, the track file, ...) and each run is read with each measure:
+
+    python -m tcsim.study compare studies/route01.yaml studies/experiments/route01_rigid.yaml \\
+        --curve initial --curve parabola --curve "paper_5.1:A5=-0.0138591;A4=0.0698105;A3=0.0732425"
+
+Runs are kept (with their Exudyn solution files) in <study output>/compare/<curve label>/ and
+reused when the study and curve are unchanged, so a rerun only recomputes the table.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import re
+from pathlib import Path
+
+from tcsim import geometry
+from tcsim.objectives import MEASURES, ObjectiveSettings, quality_function
+from tcsim.study.runner import StudyRun, curve_of, read_timeseries
+from tcsim.study.schema import Study
+
+COLUMNS = (["study", "curve", "l0", "status"]
+           + [f"QF1_{m}" for m in MEASURES] + ["QF1_felt_lowpass", "TC_share_QF1_felt"]
+           + [f"QF2_{m}" for m in MEASURES] + ["ws2_arc_amplitude_mm", "wall_time"])
+
+_COEFFICIENT = re.compile(r"^\s*A(\d+)\s*=\s*(\S+)\s*$")
+_NAME = re.compile(r"[A-Za-z0-9][\w.+-]*")
+# printed coefficients are rounded: g(1) = 1 to about their last digit, made exact here; a
+# larger gap is a different curve, not a rounding
+_NORMALIZATION_TOLERANCE = 1e-4
+
+
+def parse_curve(spec: str, study: Study) -> tuple[str, geometry.TransitionCurve]:
+    """(label, curve) of a --curve value: initial, parabola, best, or coefficients
+    "A5=...;A4=...;A3=..." of a curve of the study's degree, R, H and l0 (normalized), which
+    may be named: "paper_5.1:A5=...;A4=...;A3=..."; raises ValueError saying what is wrong."""
+    name, colon, rest = spec.partition(":")
+    if colon:
+        if not _NAME.fullmatch(name):
+            raise ValueError(f"--curve {spec!r}: a curve's name is letters, digits and ._+- "
+                             "(not starting with . or -)")
+        return name, parse_curve(rest, study)[1]
+    if spec == "initial":
+        return "initial", study.initial
+    if spec == "parabola":
+        return "parabola", study.parabola()
+    if spec == "best":
+        best = Path(study.output) / "best.json"
+        if not best.exists():
+            raise ValueError(f"{best}: no best.json; run the study first (--curve best)")
+        return "best", curve_of(json.loads(best.read_text()))
+    coefficients = {}
+    for part in spec.split(";"):
+        match = _COEFFICIENT.match(part)
+        if not match:
+            raise ValueError(f"--curve {spec!r}: expected initial, parabola, best or "
+                             "'A5=...;A4=...;A3=...' (optionally 'NAME:A5=...')")
+        j = int(match.group(1))
+        if j in coefficients:
+            raise ValueError(f"--curve {spec!r}: A{j} is given twice")
+        try:
+            coefficients[j] = float(match.group(2))
+        except ValueError:
+            raise ValueError(f"--curve {spec!r}: A{j} = {match.group(2)!r} is not a number") from None
+    c = study.initial
+    try:
+        curve = geometry.TransitionCurve(c.degree, c.R, c.H, c.l0, coefficients)
+    except ValueError as exc:
+        raise ValueError(f"--curve {spec!r}: {exc}") from None
+    if abs(curve.end_value - 1.0) > _NORMALIZATION_TOLERANCE:
+        raise ValueError(f"--curve {spec!r}: not normalized: k(l0) R = {curve.end_value:.6g}, "
+                         "expected 1 (sum j (j - 1) A_j = 1)")
+    label = "A" + "_".join(f"{j}{a:+.6g}" for j, a in sorted(coefficients.items(), reverse=True))
+    return label, curve.normalized()
+
+
+def _tc_share(ts, route, settings) -> float:
+    """Part of QF1 collected on the TC (the rest comes from the arc)."""
+    s_a, s_b = route.qf_stretch
+    qf = quality_function(ts, route, "QF1", settings)
+    tc = quality_function(ts, route, "QF1", settings, stretch=(route.tc_start, route.tc_end))
+    return float(tc * route.curve.l0 / (qf * (s_b - s_a))) if qf > 0 else float("nan")
+
+
+def _arc_amplitude(ts, route) -> float:
+    """Half peak-to-peak of the trailing wheelset's lateral offset over the half of the QF
+    stretch's arc farther from the TC [mm]: the hunting the arc keeps."""
+    s_a, s_b = route.qf_stretch
+    if route.reverse:
+        inside = (ts["s"] >= s_a) & (ts["s"] <= 0.5 * (s_a + route.tc_start))
+    else:
+        inside = (ts["s"] >= 0.5 * (route.tc_end + s_b)) & (ts["s"] <= s_b)
+    y = ts["ws2_y"][inside]
+    return float(500.0 * (y.max() - y.min())) if y.size else float("nan")
+
+
+def compare_run(study: Study, spec: str, lowpass_hz: float) -> dict:
+    """One row: a curve under a study's set-up, read with each measure."""
+    label, curve = parse_curve(spec, study)
+    runner = StudyRun(study, progress=lambda line: print(line, flush=True))
+    folder = Path(study.output) / "compare" / label
+    info = runner.reference_run(label, curve, folder=folder)
+    row = {"study": study.name, "curve": label, "l0": curve.l0, "status": info["status"],
+           "wall_time": info["wall_time"]}
+    if info["status"] != "ok":
+        return row
+    ts = read_timeseries(folder / "timeseries.csv")
+    route = study.route(curve, runner.s0)
+    own = study.objective_settings()  # the study's differentiation and filter, each measure
+    for measure in MEASURES:
+        settings = dataclasses.replace(own, measure=measure)
+        for criterion in ("QF1", "QF2"):
+            row[f"{criterion}_{measure}"] = quality_function(ts, route, criterion, settings)
+    felt = dataclasses.replace(own, measure="felt")
+    row["QF1_felt_lowpass"] = quality_function(
+        ts, route, "QF1", dataclasses.replace(felt, filter_cutoff_hz=lowpass_hz))
+    row["TC_share_QF1_felt"] = _tc_share(ts, route, felt)
+    row["ws2_arc_amplitude_mm"] = _arc_amplitude(ts, route)
+    return row
+
+
+def compare(studies: list, specs: list, lowpass_hz: float = 10.0, out=None) -> list:
+    """Rows of :func:`compare_run` for every study and curve; written to ``out`` (CSV) if given."""
+    rows = [compare_run(study, spec, lowpass_hz) for study in studies for spec in specs]
+    if out is not None:
+        out = Path(out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        with open(out, "w", newline="") as fh:
+            writer = csv.DictWriter(fh, fieldnames=COLUMNS)
+            writer.writeheader()
+            writer.writerows(rows)
+    return rows
+
+
+def format_rows(rows: list) -> str:
+    """The rows as a Markdown table (numbers to 4 significant digits)."""
+    def cell(v):
+        return "-" if v is None else f"{v:.4g}" if isinstance(v, float) else str(v)
+    lines = ["| " + " | ".join(COLUMNS) + " |", "|" + "---|" * len(COLUMNS)]
+    lines += ["| " + " | ".join(cell(r.get(c)) for c in COLUMNS) + " |" for r in rows]
+    return "\n".join(lines)

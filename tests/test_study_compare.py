@@ -1,0 +1,89 @@
+"""compare: curves under several set-ups, each run read with every jerk measure."""
+
+import csv
+
+import numpy as np
+import pytest
+
+from test_study_runner import FakeResult, study_file, use_simulator
+from tcsim.study.cli import main
+
+
+class StepJerk:
+    """Felt jerk 1.5 m/s^3 on the TC and 0.5 on the arc, plus a 60 Hz ripple of 2 m/s^3 (which a
+    10 Hz low-pass removes); relative jerk 2.0, plan 3.0 everywhere; the trailing wheelset
+    oscillates by 2 mm with a 10 m wavelength: closed-form values to check against."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def __call__(self, route, vehicle, track, speed, settings=None, out_dir=None):
+        self.calls += 1
+        t = np.arange(0.0, (route.length - 1e-6) / speed, 0.0025)
+        s = speed * t
+        one = np.ones_like(t)
+        felt = np.where(s < route.tc_end, 1.5, 0.5) + 2.0 * np.sin(2 * np.pi * 60.0 * t)
+        ts = {"t": t, "s": s, "body_ay": 0 * t, "body_jy": 2.0 * one, "body_ay_plan": 0 * t,
+              "body_jy_plan": 3.0 * one, "body_ay_felt": 0 * t, "body_jy_felt": felt,
+              "ws2_y": 0.002 * np.sin(2 * np.pi * s / 10.0)}
+        result = FakeResult(ts)
+        if out_dir is not None:
+            result.save(out_dir)
+        return result
+
+
+@pytest.fixture
+def step(monkeypatch):
+    return use_simulator(monkeypatch, StepJerk())
+
+
+def test_every_measure_and_the_tc_share(tmp_path, step, capsys):
+    path = study_file(tmp_path)                     # TC 30 m, arc 20 m: QF stretch 50 m
+    out = tmp_path / "table.csv"
+    bloss = "bloss:A5=-0.1;A4=0.25;A3=0"            # the standard curve, given by hand
+    args = ["compare", str(path), "--curve", "initial", "--curve", bloss, "--curve", "parabola",
+            "--out", str(out)]
+    assert main(args) == 0
+    rows = list(csv.DictReader(open(out)))
+    assert [r["curve"] for r in rows] == ["initial", "bloss", "parabola"]
+    for row in rows:
+        l0 = float(row["l0"])
+        steady = (1.5 * l0 + 0.5 * 20) / (l0 + 20)             # the low-passed felt QF1
+        assert float(row["QF1_felt_lowpass"]) == pytest.approx(steady, rel=0.01)
+        assert float(row["QF1_felt"]) > 1.1 * steady            # the ripple counts unfiltered
+        assert float(row["QF2_felt"]) == pytest.approx(3.5, rel=1e-3)
+        assert float(row["QF1_relative"]) == pytest.approx(2.0, rel=1e-12)
+        assert float(row["QF2_plan"]) == pytest.approx(3.0, rel=1e-12)
+        assert float(row["ws2_arc_amplitude_mm"]) == pytest.approx(2.0, rel=1e-3)
+    # the ripple is the same on TC and arc: share = (1.5 + r) l0 / ((1.5 + r) l0 + (0.5 + r) 20)
+    # with r the ripple's mean |.| excess; bounded by the steady value and l0 / 50
+    share = float(rows[0]["TC_share_QF1_felt"])
+    assert 30 / 50 < share < 1.5 * 30 / (1.5 * 30 + 0.5 * 20)
+    # a rerun reuses every run
+    calls = step.calls
+    assert main(args) == 0 and step.calls == calls
+    assert "| bloss |" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("curve, message", [
+    ("A7=1", "A_7 is outside 3..5"),
+    ("cubic", "expected initial, parabola, best"),
+    ("A5=1e", "A5 = '1e' is not a number"),
+    ("A5=-0.1;A5=-0.1;A4=0.25", "A5 is given twice"),
+    ("A5=2;A4=0;A3=0", "not normalized"),
+    ("..:A5=-0.1;A4=0.25;A3=0", "a curve's name"),
+    ("best", "run the study first"),
+])
+def test_a_bad_curve_is_exit_2_before_any_simulation(tmp_path, step, capsys, curve, message):
+    path = study_file(tmp_path)
+    assert main(["compare", str(path), "--curve", "initial", "--curve", curve]) == 2
+    assert message in capsys.readouterr().err and step.calls == 0
+
+
+def test_a_bad_lowpass_is_exit_2(tmp_path, step, capsys):
+    path = study_file(tmp_path)
+    assert main(["compare", str(path), "--lowpass-hz", "300"]) == 2
+    assert "Nyquist frequency 200 Hz" in capsys.readouterr().err and step.calls == 0
+    with pytest.raises(SystemExit) as exit_:
+        main(["compare", str(path), "--lowpass-hz", "0"])
+    assert exit_.value.code == 2
