@@ -132,24 +132,18 @@ def cmd_view(args) -> int:
     return 0
 
 
-def _positive(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        value = 0
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected an integer >= 1, got {text!r}")
-    return value
-
-
-def _positive_float(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        value = 0.0
-    if not value > 0:
-        raise argparse.ArgumentTypeError(f"expected a number > 0, got {text!r}")
-    return value
+def _positive(kind):
+    """argparse type: a number of ``kind`` (int or float) above 0."""
+    def parse(text: str):
+        try:
+            value = kind(text)
+        except ValueError:
+            value = 0
+        if not value > 0:
+            what = "an integer >= 1" if kind is int else "a number > 0"
+            raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        return value
+    return parse
 
 
 def _scheduler(text: str) -> str:
@@ -161,6 +155,7 @@ def _scheduler(text: str) -> str:
 
 
 def parser() -> argparse.ArgumentParser:
+    from tcsim.study.runner import NAMED_CURVES
     p = argparse.ArgumentParser(
         prog="python -m tcsim.study",
         description="Optimize railway transition curves with a vehicle-track simulation "
@@ -174,8 +169,8 @@ def parser() -> argparse.ArgumentParser:
                          "continues from the journal (evaluations.jsonl).")
     run.add_argument("study", help="study file (YAML)")
     run.add_argument("--out", help="output folder (default: the study's output, output/<name>)")
-    run.add_argument("--max-evals", type=_positive, metavar="N", help="i_lim: at most N simulations")
-    run.add_argument("--workers", type=_positive, default=1, metavar="N",
+    run.add_argument("--max-evals", type=_positive(int), metavar="N", help="i_lim: at most N simulations")
+    run.add_argument("--workers", type=_positive(int), default=1, metavar="N",
                      help="run the routes of a multi-route study in N processes (with "
                      "--scheduler local: a LocalCluster of N workers)")
     run.add_argument("--scheduler", type=_scheduler, metavar="ADDRESS",
@@ -189,7 +184,7 @@ def parser() -> argparse.ArgumentParser:
                               "parabola curve of a study; writes timeseries.csv, summary.json, "
                               "run.json and the Exudyn solution file.")
     simulate.add_argument("study", help="study file (YAML)")
-    simulate.add_argument("--curve", choices=("initial", "best", "parabola"), default="initial")
+    simulate.add_argument("--curve", choices=NAMED_CURVES, default="initial")
     simulate.add_argument("--out", help="output folder (default <output>/simulate_<curve>)")
     simulate.set_defaults(func=cmd_simulate)
 
@@ -203,7 +198,7 @@ def parser() -> argparse.ArgumentParser:
     comp.add_argument("--curve", action="append", metavar="CURVE",
                       help="initial, parabola, best or coefficients 'A5=...;A4=...;A3=...' at "
                       "the study's l0 (repeatable; default initial)")
-    comp.add_argument("--lowpass-hz", type=_positive_float, default=10.0, metavar="HZ",
+    comp.add_argument("--lowpass-hz", type=_positive(float), default=10.0, metavar="HZ",
                       help="cut-off of the low-passed QF1 column (default 10 Hz)")
     comp.add_argument("--out", help="also write the table as CSV here")
     comp.set_defaults(func=cmd_compare)

@@ -15,13 +15,12 @@ from __future__ import annotations
 
 import csv
 import dataclasses
-import json
 import re
 from pathlib import Path
 
 from tcsim import geometry
 from tcsim.objectives import MEASURES, ObjectiveSettings, quality_function
-from tcsim.study.runner import StudyRun, curve_of, read_timeseries
+from tcsim.study.runner import NAMED_CURVES, StudyRun, named_curve, read_timeseries
 from tcsim.study.schema import Study
 
 COLUMNS = (["study", "curve", "l0", "status"]
@@ -45,15 +44,11 @@ def parse_curve(spec: str, study: Study) -> tuple[str, geometry.TransitionCurve]
             raise ValueError(f"--curve {spec!r}: a curve's name is letters, digits and ._+- "
                              "(not starting with . or -)")
         return name, parse_curve(rest, study)[1]
-    if spec == "initial":
-        return "initial", study.initial
-    if spec == "parabola":
-        return "parabola", study.parabola()
-    if spec == "best":
-        best = Path(study.output) / "best.json"
-        if not best.exists():
-            raise ValueError(f"{best}: no best.json; run the study first (--curve best)")
-        return "best", curve_of(json.loads(best.read_text()))
+    if spec in NAMED_CURVES:
+        try:
+            return spec, named_curve(study, spec)
+        except FileNotFoundError as exc:
+            raise ValueError(f"--curve best: {exc}") from None
     coefficients = {}
     for part in spec.split(";"):
         match = _COEFFICIENT.match(part)

@@ -349,19 +349,27 @@ def run_multi(multi: MultiStudy, max_evals=None, workers: int = 1, progress=_pri
     return [results[s.name] for s in multi.studies]
 
 
-def simulate_curve(study: Study, which: str, out: Path | None = None) -> dict:
-    """One simulation of the initial, best or parabola curve into ``out`` (default
-    <output>/simulate_<which>); returns its run.json content."""
+NAMED_CURVES = ("initial", "best", "parabola")
+
+
+def named_curve(study: Study, which: str) -> geometry.TransitionCurve:
+    """A study's initial curve, its optimum (from best.json) or its parabola; raises
+    FileNotFoundError when there is no best.json yet."""
     if which == "initial":
-        curve = study.initial
-    elif which == "parabola":
-        curve = study.parabola()
-    elif which == "best":
+        return study.initial
+    if which == "parabola":
+        return study.parabola()
+    if which == "best":
         best_path = Path(study.output) / "best.json"
         if not best_path.exists():
             raise FileNotFoundError(f"{best_path}: no best.json yet; run the study first")
-        curve = curve_of(json.loads(best_path.read_text()))
-    else:
-        raise ValueError(f"curve must be initial, best or parabola, got {which!r}")
+        return curve_of(json.loads(best_path.read_text()))
+    raise ValueError(f"curve must be one of {', '.join(NAMED_CURVES)}, got {which!r}")
+
+
+def simulate_curve(study: Study, which: str, out: Path | None = None) -> dict:
+    """One simulation of the initial, best or parabola curve into ``out`` (default
+    <output>/simulate_<which>); returns its run.json content."""
+    curve = named_curve(study, which)
     folder = Path(out) if out else Path(study.output) / f"simulate_{which}"
     return StudyRun(study, _print).reference_run(which, curve, folder=folder, reuse=False)
