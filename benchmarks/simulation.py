@@ -153,7 +153,8 @@ def speed_runs(args):
         t_gap, t_creep, t_full, differing, n_states, t_eval = kernel_breakdown(vehicle)
         rows.append(dict(wall=wall, sim=s["simulated_time"], evals=s["contact_evaluations"],
                          contact=s["contact_time"], solve=s["solve_wall_time"],
-                         monitor=s["monitor_time"], steps=s["steps"], gap=t_gap, creep=t_creep,
+                         repeated=s["contact_repeated"], monitor=s["monitor_time"],
+                         steps=s["steps"], gap=t_gap, creep=t_creep,
                          full=t_full, replay=t_eval, QF1=s["QF1"], QF2=s["QF2"],
                          status=r.status))
         print(f"run {k + 1}: {r.status} wall {wall:.2f} s (summary {s['wall_time']:.2f} s) for "
@@ -161,8 +162,8 @@ def speed_runs(args):
               f"{s['contact_evaluations']} contact evaluations, QF1 {s['QF1']}, QF2 {s['QF2']}")
     simulation._Monitor = monitor
     med = {key: statistics.median(r[key] for r in rows) for key in
-           ("wall", "sim", "evals", "contact", "solve", "monitor", "steps", "gap", "creep",
-            "full", "replay")}
+           ("wall", "sim", "evals", "repeated", "contact", "solve", "monitor", "steps", "gap",
+            "creep", "full", "replay")}
     per_eval = 1e6 * med["contact"] / med["evals"]
     exudyn = med["solve"] - med["contact"] - med["monitor"]
     print(f"\nRoute 1, {args.track} track, tolerance {args.tol:g}, median of {args.runs} runs:")
@@ -179,7 +180,8 @@ def speed_runs(args):
           f"(the whole evaluation replayed in a compiled loop: {med['replay']:.1f} us)")
     print(f"    call from Python, cold caches {per_eval - med['replay']:.1f} us")
     print(f"  steps                          {med['steps']:.0f} "
-          f"({med['evals'] / med['steps']:.2f} evaluations each)")
+          f"({med['evals'] / med['steps']:.2f} evaluations each; "
+          f"{med['repeated'] / med['steps']:.2f} more calls answered from an earlier one)")
     print(f"    Exudyn per step              {1e6 * exudyn / med['steps']:.1f} us "
           f"(integrator and its calls into Python)")
     print(f"    monitor per step             {1e6 * med['monitor'] / med['steps']:.1f} us")

@@ -341,6 +341,7 @@ def simulate(route, vehicle, track, speed, settings=None, out_dir=None) -> Simul
         simulated_time=float(monitor.t[-1]) if monitor.t else 0.0,
         wall_time=time.perf_counter() - wall0, solve_wall_time=solve_wall,
         contact_time=system.contact_time, contact_evaluations=system.evaluations,
+        contact_repeated=system.repeated,
         monitor_time=monitor.seconds,
         steps=max(len(monitor.t) - 1, 0), nadal_limit=nadal,
         static_wheel_loads=system.static_wheel_loads.tolist(),

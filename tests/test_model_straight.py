@@ -69,3 +69,37 @@ def test_start_before_the_tc_is_the_run_over_the_whole_straight():
         states.append(np.array([np.interp(at_tc, ts["s"], ts[k]) for k in names]))
     assert r.summary["s_start"] == pytest.approx(at_tc - 3.0)
     assert np.max(np.abs(states[0] - states[1])) < 1e-9, dict(zip(names, states[0] - states[1]))
+
+
+def test_the_first_stage_of_every_step_is_answered_from_the_last_one(run):
+    """Dormand-Prince's seventh stage is the state the step ends in, which Exudyn evaluates
+    again as the next step's first stage (and a retried step starts again from the state of
+    the rejected try): at least one call per step is answered without a new evaluation."""
+    s = run.summary
+    assert s["steps"] <= s["contact_repeated"] < 0.25 * s["contact_evaluations"]
+
+
+def test_a_repeated_state_gets_the_forces_of_its_own_evaluation():
+    from tcsim.model.assembly import VehicleTrackSystem
+    from tcsim.model.parameters import load_track
+
+    route = Route(standard_curve(degree=5, R=1200.0, H=0.075, l0=48.73), straight_length=60.0,
+                  arc_length=10.0)
+    system = VehicleTrackSystem(route, VEHICLE, load_track(builtin("track", "flexible_discrete")),
+                                SPEED, 30.0)
+    call = system._force_user_function
+    q_a = (system.q0 - system.qref).tolist()
+    v_a = system.v0.tolist()
+    q_b = list(q_a)
+    q_b[7] += 1e-3                                   # leading wheelset 1 mm to the left
+    direct_a = system.evaluate(0.1, system.q0, system.v0).tolist()
+    n0 = system.evaluations
+    first = call(None, 0.1, 0, q_a, v_a)
+    assert call(None, 0.1, 0, list(q_a), list(v_a)) == first    # the step's next first stage
+    assert system.evaluations == n0 + 1 and system.repeated == 1
+    lateral = call(None, 0.1, 0, q_b, v_a)
+    assert abs(lateral[7] - first[7]) > 1e3           # a new evaluation, not a copy [N]
+    assert call(None, 0.1, 0, q_a, v_a) == first      # a retried step's first stage
+    assert call(None, 0.2, 0, q_a, v_a) != first      # another time is another call
+    assert system.evaluations == n0 + 3 and system.repeated == 2
+    np.testing.assert_allclose(first, direct_a, rtol=1e-9, atol=1e-6)

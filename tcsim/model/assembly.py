@@ -15,7 +15,9 @@ the rail's own weight is taken as carried by its pre-loaded spring).
 Wheel-rail contact and the constant-speed force: ONE ObjectGenericODE2 over all nodes (bodies
 and track), with no mass of its own and a force user function that calls the compiled
 :func:`wheel_rail.evaluate` once per right-hand side evaluation; the contact reactions on the
-track masses come from it too, so one contact evaluation serves every body of a state.
+track masses come from it too, so one contact evaluation serves every body of a state. The
+calls that repeat an earlier state bit for bit (the first stage of each DOPRI5 step, and of a
+step retried after a rejection) are answered without a new evaluation.
 
 Constant speed: a PD force on the car body's centre of mass along the track tangent, tracking
 s_ref(t) = s_start + v t (a coupler to a locomotive at constant speed).
@@ -98,12 +100,18 @@ class VehicleTrackSystem:
         p[wr.P_FLEXIBLE] = 1.0 if self.flexible else 0.0
         self.parameters = p
         self.contact_args = self.contact.args()
+        self._frames = {}          # track frames of the set-up, by arc length
         self.n = 24 if self.flexible else 18
         self.s_guess = np.array([s_start, s_start + a, s_start - a])
         self.force = np.zeros(self.n)
         self.diag = np.zeros((wr.N_DIAG_ROWS, wr.N_DIAG))
+        tab = self.table           # wr.evaluate's arguments after the state, bound once
+        self._kernel_args = (p, tab.ds, tab.position, tab.d_position, tab.rotation,
+                             self.contact_args, self.s_guess, self.force, self.diag)
         self.evaluations = 0       # contact evaluations and the wall time spent in them [s]
         self.contact_time = 0.0
+        self.repeated = 0          # calls answered from an earlier one (_force_user_function)
+        self._last_call = self._step_start = (None, None)
         self.last_time = 0.0
         self.q0, self.v0 = self._static_state()
         self._rhs_solver = None            # Exudyn solver of accelerations(), made when needed
@@ -119,22 +127,42 @@ class VehicleTrackSystem:
     def evaluate(self, t, q, q_t):
         """Generalized forces of the contact object for the state (q, q_t) at t [s]."""
         start = time.perf_counter()
-        tab = self.table
-        wr.evaluate(t, q, q_t, self.parameters, tab.ds, tab.position, tab.d_position,
-                    tab.rotation, self.contact_args, self.s_guess, self.force, self.diag)
+        wr.evaluate(t, q, q_t, *self._kernel_args)
         self.evaluations += 1
         self.last_time = t
         self.contact_time += time.perf_counter() - start
         return self.force
 
     def _force_user_function(self, mbs, t, item, q, q_t):
-        # a list crosses into Exudyn faster than an array (0.7 us a call); q_t may come as a
-        # list (implicit solvers' right-hand side), which numba must not take as a list
-        return self.evaluate(t, q + self.qref, np.asarray(q_t, dtype=float)).tolist()
+        # Exudyn's DOPRI5 evaluates all seven stages of a step, though the first is the state
+        # the step before ended in (first same as last), and a step retried after a rejection
+        # starts from the state of the rejected try: both come again bit for bit (lists of
+        # floats), so they are answered from the last call and from the step's first call,
+        # 13 % of the calls of a run. Exudyn passes lists; a list crosses back faster than an
+        # array (0.7 us a call), and numba must not take q_t as a list.
+        call = (t, q, q_t)
+        last = self._last_call
+        if call == last[0]:
+            self._step_start = last
+            self.repeated += 1
+            return last[1]
+        if call == self._step_start[0]:
+            self.repeated += 1
+            return self._step_start[1]
+        forces = self.evaluate(t, q + self.qref, np.asarray(q_t, dtype=float)).tolist()
+        self._last_call = (call, forces)
+        return forces
 
     # -- initial state ----------------------------------------------------------------------
+    def _track_frame(self, s):
+        """The route's frame at arc length s [m] (the set-up asks for the same three again and
+        again, and one frame costs 1 ms)."""
+        if s not in self._frames:
+            self._frames[s] = self.route.frame(np.array([s]))
+        return self._frames[s]
+
     def _frame(self, s):
-        f = self.route.frame(np.array([s]))
+        f = self._track_frame(s)
         return f.position[0], f.rotation[0]
 
     def _static_state(self):
@@ -265,7 +293,7 @@ class VehicleTrackSystem:
         veh, V = self.vehicle, self.speed
         for o, s in ((0, self.s_start), (6, self.s_start + veh.semi_wheelbase),
                      (12, self.s_start - veh.semi_wheelbase)):
-            f = self.route.frame(np.array([s]))
+            f = self._track_frame(s)
             R, omega = f.rotation[0], f.omega[0]
             height = z_w + (veh.body_height if o == 0 else 0.0)
             q[o:o + 3] = f.position[0] + height * R[:, 2]
