@@ -189,6 +189,14 @@ def speed_runs(args):
           f"{exudyn / med['wall']:.0%}, monitor {med['monitor'] / med['wall']:.0%}, set-up and "
           f"time series {(med['wall'] - med['solve']) / med['wall']:.0%}")
     print(f"  QF1, QF2                       {rows[0]['QF1']}, {rows[0]['QF2']} m/s^3")
+    # the exact path: the primary suspension from Exudyn's own connectors
+    start = time.perf_counter()
+    exact = simulate(route, vehicle, builtin("track", args.track), 87.33 / 3.6,
+                     settings=dict(settings, compiled_suspension=False)).summary
+    print(f"  with Exudyn's suspension connectors (the exact path): wall "
+          f"{time.perf_counter() - start:.2f} s, QF1 {exact['QF1']} "
+          f"({exact['QF1'] / rows[0]['QF1'] - 1:+.3%}), QF2 {exact['QF2']} "
+          f"({exact['QF2'] / rows[0]['QF2'] - 1:+.2%})")
 
 
 def convergence(args):

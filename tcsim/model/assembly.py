@@ -6,6 +6,10 @@ Primary suspension: linear spring-dampers in three directions at the four axle b
 (``CreateRigidBodySpringDamper`` in the car body's frame, Tait-Bryan formulation so that the
 wheelset's spin does not turn the spring frame; zero rotational stiffness). Their vertical
 pre-load carries the car body at h_b over the axles, so the nominal geometry is the static one.
+Their forces are computed in the compiled user function (wheel_rail.suspension, the same
+formula as Exudyn's connector; Exudyn's own evaluation of the four connectors costs 2.7 us per
+right-hand side, 10 % of a run); the connectors stay in the system, inactive, so that the
+SolutionViewer shows them, and ``compiled_suspension=False`` makes them the exact path.
 
 Track (flexible): one rail mass under each wheel along the track normal and one track mass under
 each wheelset along the track's lateral axis, on their springs and dampers to the ground,
@@ -70,11 +74,14 @@ class VehicleTrackSystem:
     route : tcsim.geometry.Route; vehicle, track : parameter dataclasses; speed [m/s];
     s_start [m]: the car body's centre of mass at t = 0 (on a straight, in static equilibrium);
     disturbance [m]: lateral displacement of the leading wheelset out of that equilibrium;
-    body_lift [m]: the car body raised out of it along the track normal.
+    body_lift [m]: the car body raised out of it along the track normal;
+    compiled_suspension: the primary suspension's forces from the compiled user function (True)
+    or from Exudyn's connectors (False, the slower exact path).
     """
 
     def __init__(self, route, vehicle: VehicleParameters, track: TrackParameters, speed: float,
-                 s_start: float, disturbance: float = 0.0, body_lift: float = 0.0):
+                 s_start: float, disturbance: float = 0.0, body_lift: float = 0.0,
+                 compiled_suspension: bool = True):
         if not speed > 0:
             raise ValueError(f"speed must be > 0 m/s, got {speed!r}")
         a = vehicle.semi_wheelbase
@@ -98,6 +105,14 @@ class VehicleTrackSystem:
         p[wr.P_MU], p[wr.P_G] = vehicle.friction, vehicle.shear_modulus
         p[wr.P_NU] = vehicle.poisson_ratio
         p[wr.P_FLEXIBLE] = 1.0 if self.flexible else 0.0
+        self.compiled_suspension = bool(compiled_suspension)
+        p[wr.P_SUSPENSION] = 1.0 if self.compiled_suspension else 0.0
+        p[wr.P_SEMI_WHEELBASE] = vehicle.semi_wheelbase
+        p[wr.P_SPRING_HALF_SPACING] = vehicle.spring_half_spacing
+        p[wr.P_BODY_HEIGHT] = vehicle.body_height
+        p[wr.P_SPRING_OFFSET] = self._spring_offset()
+        p[wr.P_STIFFNESS:wr.P_STIFFNESS + 3] = vehicle.suspension_stiffness
+        p[wr.P_DAMPING:wr.P_DAMPING + 3] = vehicle.suspension_damping
         self.parameters = p
         self.contact_args = self.contact.args()
         self._frames = {}          # track frames of the set-up, by arc length
@@ -339,16 +354,17 @@ class VehicleTrackSystem:
         self.body_nodes = [b["nodeNumber"] for b in bodies]
         K = np.diag(list(veh.suspension_stiffness) + [0.0] * 3)
         D = np.diag(list(veh.suspension_damping) + [0.0] * 3)
-        preload = 0.25 * veh.body_mass * GRAVITY
-        offset = [0.0, 0.0, -preload / veh.suspension_stiffness[2], 0.0, 0.0, 0.0]
+        offset = [0.0, 0.0, self._spring_offset(), 0.0, 0.0, 0.0]
         a, b, hb = veh.semi_wheelbase, veh.spring_half_spacing, veh.body_height
         for ws, x in ((bodies[1], a), (bodies[2], -a)):
             for y in (b, -b):
-                mbs.CreateRigidBodySpringDamper(
+                spring = mbs.CreateRigidBodySpringDamper(
                     itemNumbers=[bodies[0]["bodyNumber"], ws["bodyNumber"]],
                     localPosition0=[x, y, -hb], localPosition1=[0.0, y, 0.0],
                     stiffness=K, damping=D, offset=offset, useGlobalFrame=False,
                     useIntrinsicFormulation=False, drawSize=0.15)
+                if self.compiled_suspension:
+                    mbs.SetObjectParameter(spring, "activeConnector", False)
         nodes = list(self.body_nodes)
         if self.flexible:
             tr = self.track
@@ -378,6 +394,12 @@ class VehicleTrackSystem:
         self.qref = np.zeros(self.n)
         for k in range(3):
             self.qref[6 * k:6 * k + 3] = q0[6 * k:6 * k + 3]
+
+    def _spring_offset(self):
+        """Vertical offset of each axle-box spring [m]: its pre-load carries a quarter of the
+        car body."""
+        veh = self.vehicle
+        return -0.25 * veh.body_mass * GRAVITY / veh.suspension_stiffness[2]
 
     def object_state(self, q_sys, v_sys):
         """Contact-object coordinates (global positions) from system coordinates."""

@@ -37,9 +37,13 @@ from tcsim.contact.hertz import hertz_fast_from_penetration
 from tcsim.jit import njit
 
 
-# parameter vector (assembly.VehicleTrackSystem)
-P_SPEED, P_S_START, P_KP, P_KD, P_R0, P_HALF_BASE, P_MU, P_G, P_NU, P_FLEXIBLE = range(10)
-N_PARAMETERS = 10
+# parameter vector (assembly.VehicleTrackSystem); the primary suspension's entries are used
+# when P_SUSPENSION is 1 (see suspension())
+(P_SPEED, P_S_START, P_KP, P_KD, P_R0, P_HALF_BASE, P_MU, P_G, P_NU, P_FLEXIBLE, P_SUSPENSION,
+ P_SEMI_WHEELBASE, P_SPRING_HALF_SPACING, P_BODY_HEIGHT, P_SPRING_OFFSET) = range(15)
+P_STIFFNESS = 15        # kx, ky, kz [N/m]
+P_DAMPING = 18          # dx, dy, dz [N s/m]
+N_PARAMETERS = 21
 MIN_CURVATURE_RATIO = 1e-3  # conformal contacts (B <= 0): B taken as this times A (Hertz fast
 #                             path range); a non-Hertzian patch would need a multi-zone model
 
@@ -232,6 +236,50 @@ def _wheelset(q, qt, o, base, flexible, par, ds, pos, dpos, rot, tables, s_guess
 
 
 @njit
+def suspension(q, qt, par, force):
+    """Primary suspension forces added to force: at each of the four axle boxes a linear
+    spring-damper in the car body's frame between the body point (+-a, +-b, -h_b) and the
+    wheelset point (0, +-b, 0), both in their bodies' frames, as Exudyn's
+    ObjectConnectorRigidBodySpringDamper without intrinsic formulation computes it with zero
+    rotational stiffness: f = K (A0^T (p1 - p0) - offset) + D A0^T (v1 - v0), in the body's
+    frame, pushing the body by A0 f and the wheelset by -A0 f."""
+    a = par[P_SEMI_WHEELBASE]
+    b = par[P_SPRING_HALF_SPACING]
+    hb = par[P_BODY_HEIGHT]
+    A0 = rotation_vector_matrix(q[3], q[4], q[5])
+    for j in range(2):
+        o = 6 + 6 * j
+        A1 = rotation_vector_matrix(q[o + 3], q[o + 4], q[o + 5])
+        x0 = a if j == 0 else -a
+        for side in range(2):
+            y = b if side == 0 else -b
+            # marker points: r0 = (x0, y, -hb) on the body, r1 = (0, y, 0) on the wheelset
+            p0 = _mv(A0, x0, y, -hb)
+            w0 = (qt[4] * -hb - qt[5] * y, qt[5] * x0 - qt[3] * -hb, qt[3] * y - qt[4] * x0)
+            v0 = _mv(A0, w0[0], w0[1], w0[2])
+            p1 = _mv(A1, 0.0, y, 0.0)
+            w1 = (-qt[o + 5] * y, 0.0, qt[o + 3] * y)
+            v1 = _mv(A1, w1[0], w1[1], w1[2])
+            u = _mtv(A0, q[o] + p1[0] - q[0] - p0[0], q[o + 1] + p1[1] - q[1] - p0[1],
+                     q[o + 2] + p1[2] - q[2] - p0[2])
+            w = _mtv(A0, qt[o] + v1[0] - qt[0] - v0[0], qt[o + 1] + v1[1] - qt[1] - v0[1],
+                     qt[o + 2] + v1[2] - qt[2] - v0[2])
+            f0 = par[P_STIFFNESS] * u[0] + par[P_DAMPING] * w[0]
+            f1 = par[P_STIFFNESS + 1] * u[1] + par[P_DAMPING + 1] * w[1]
+            f2 = par[P_STIFFNESS + 2] * (u[2] - par[P_SPRING_OFFSET]) + par[P_DAMPING + 2] * w[2]
+            F = _mv(A0, f0, f1, f2)
+            t1 = _mtv(A1, F[0], F[1], F[2])            # on the wheelset: -F, local torque
+            for k in range(3):
+                force[k] += F[k]
+                force[o + k] -= F[k]
+            force[3] += y * f2 + hb * f1               # r0 x f, body frame
+            force[4] += -hb * f0 - x0 * f2
+            force[5] += x0 * f1 - y * f0
+            force[o + 3] -= y * t1[2]                  # r1 x (A1^T (-F))
+            force[o + 5] += y * t1[0]
+
+
+@njit
 def evaluate(t, q, qt, par, ds, pos, dpos, rot, tables, s_guess, force, diag):
     """Generalized forces (force, zeroed here) and diagnostics (diag, (N_DIAG_ROWS, N_DIAG)) of
     the state (t [s], q, q_t). par: parameter vector (P_*); ds, pos, dpos, rot: track-frame
@@ -252,6 +300,8 @@ def evaluate(t, q, qt, par, ds, pos, dpos, rot, tables, s_guess, force, diag):
         force[k] += f_speed * R[k, 0]
     diag[4, 0] = s_b
     diag[4, 1] = f_speed
+    if par[P_SUSPENSION] > 0.5:
+        suspension(q, qt, par, force)
     for j in range(2):
         s_guess[1 + j] = _wheelset(q, qt, 6 + 6 * j, 18 + 3 * j, flexible, par, ds, pos, dpos,
                                    rot, tables, s_guess[1 + j], force, diag, 2 * j, contacts,

@@ -113,6 +113,9 @@ SCHEMA = {
                                 "s", lo=0.0, lo_open=True),
         "write_solution": _sim("write_solution", "also write Exudyn's solution file (the "
                                "reference runs of a study always do)"),
+        "compiled_suspension": _sim("compiled_suspension", "the primary suspension's forces "
+                                    "from the compiled user function (false: from Exudyn's "
+                                    "connectors, the exact path, 10 % slower)"),
         "disturbance": _sim("disturbance", "initial lateral displacement of the leading "
                             "wheelset", "m", lo=-0.02, hi=0.02),
         "body_lift": _sim("body_lift", "initial lift of the car body out of its static "

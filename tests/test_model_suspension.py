@@ -1,0 +1,39 @@
+"""The primary suspension computed in the compiled user function against Exudyn's own
+ObjectConnectorRigidBodySpringDamper (the exact path): the same accelerations of every body in
+states far from equilibrium, in the arc, where the wheelsets are yawed and rolled against the
+car body. (benchmarks/simulation.py compares whole runs.)"""
+
+import numpy as np
+
+from tcsim.geometry import Route, standard_curve
+from tcsim.model.assembly import VehicleTrackSystem
+from tcsim.model.parameters import builtin, load_track, load_vehicle
+
+VEHICLE = load_vehicle(builtin("vehicle", "freight_2axle"))
+TRACK = load_track(builtin("track", "flexible_discrete"))
+SPEED = 80.0 / 3.6
+
+
+def systems():
+    route = Route(standard_curve(degree=5, R=600.0, H=0.1, l0=40.0), straight_length=20.0,
+                  arc_length=40.0)
+    s = route.tc_end + 10.0                                 # the whole car in the arc
+    return [VehicleTrackSystem(route, VEHICLE, TRACK, SPEED, s, compiled_suspension=c)
+            for c in (True, False)]
+
+
+def test_the_compiled_suspension_gives_exudyns_accelerations():
+    compiled, exudyn = systems()
+    rng = np.random.default_rng(7)
+    scale_q = np.array([2e-3] * 3 + [2e-2] * 3)             # m, rad
+    scale_v = np.array([0.2] * 3 + [0.5] * 3)               # m/s, rad/s
+    for _ in range(5):
+        q, v = compiled.q0.copy(), compiled.v0.copy()
+        for o in (0, 6, 12):
+            q[o:o + 6] += scale_q * rng.uniform(-1, 1, 6)
+            v[o:o + 6] += scale_v * rng.uniform(-1, 1, 6)
+        a_compiled = compiled.accelerations(q, v)
+        a_exudyn = exudyn.accelerations(q, v)
+        np.testing.assert_allclose(a_compiled, a_exudyn, rtol=1e-9, atol=1e-7)
+        # the springs alone move the car body by some m/s^2 in these states
+        assert np.max(np.abs(a_exudyn[:3])) > 0.5
