@@ -65,7 +65,7 @@ class SimulationSettings:
     solver: Exudyn explicit solver (DOPRI5 with error control by default);
     absolute_tolerance, relative_tolerance: its error control on coordinates and velocities
     (1e-5: QF1 of Route 1 changes by 0.02 % when halved; the step is mostly held by the
-    stability of the rail masses on their Hertzian contact springs, about 0.6 ms);
+    stability of the lateral track masses damped by the creep forces, about 0.62 ms);
     max_step, min_step [s]: step size bounds (a fixed step = max_step if adaptive is False);
     sampling_period [s]: of the time series;
     start_before_tc [m]: the leading wheelset starts this far before the TC (None: the whole
