@@ -208,3 +208,21 @@ def test_a_degree_without_free_parameters_or_standard_curve_names_the_users_file
     study = tmp_path / "mine.yaml"
     study.write_text("extends: smoke\n" + text)
     refused(capsys, ["validate", str(study)], study, key, "degree")
+
+
+def test_cases_whose_profile_files_share_a_name_keep_their_own_in_the_result_folder(tmp_path,
+                                                                                   fake):
+    """Two case vehicles, each with its own wheel.prw beside it: the result folder's models/
+    holds both profiles, and each copied vehicle file names its own."""
+    y, z, _ = read_profile_points(MBENCH_S1002)
+    for folder, lift in (("a", 0.0), ("b", 1e-4)):
+        two_columns(tmp_path / folder / "wheel.prw", y, np.asarray(z) + lift)
+        car(tmp_path / folder, "contact: {wheel_profile: wheel.prw}\n", name=f"car_{folder}.yaml")
+    study = study_file(tmp_path, i_lim=1, extra="cases:\n  - {speed_kmh: 80, vehicle: a/car_a.yaml}\n"
+                                                "  - {speed_kmh: 90, vehicle: b/car_b.yaml}\n")
+    assert main(["run", str(study)]) == 0
+    models = tmp_path / "out" / "models"
+    a, b = (load_vehicle(models / f"vehicle_car_{k}.yaml") for k in "ab")
+    assert Path(a.wheel_profile).parent == Path(b.wheel_profile).parent == models.resolve()
+    assert Path(a.wheel_profile).read_bytes() == (tmp_path / "a" / "wheel.prw").read_bytes()
+    assert Path(b.wheel_profile).read_bytes() == (tmp_path / "b" / "wheel.prw").read_bytes()

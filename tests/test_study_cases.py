@@ -220,6 +220,31 @@ def test_a_case_by_a_lim_runs_at_the_formula_speed_with_its_own_files(tmp_path):
     assert [c.to_dict() for c in load_study(again).cases] == [c.to_dict() for c in study.cases]
 
 
+def test_a_moved_result_folder_holds_the_cases_own_files(tmp_path, fake):
+    from tcsim.model.parameters import load_track, load_vehicle
+    from tcsim.study.results import model_file
+    path = case_study(tmp_path, i_lim=2, cases="""
+        cases:
+          - {speed_kmh: 80}
+          - {name: wet, speed_kmh: 87.33, vehicle: variants/friction_0.2, track: rigid}
+        """)
+    runner.run_study(load_study(path), progress=lambda line: None)
+    moved = tmp_path / "elsewhere" / "moved"
+    moved.parent.mkdir()
+    (tmp_path / "out").rename(moved)
+    resolved = (moved / "resolved.yaml").read_text()
+    body = resolved.split("\n", 1)[1]                       # below the header's origin
+    assert str(tmp_path) not in body and "site-packages" not in body
+    again = load_study(moved / "resolved.yaml")
+    wet = again.cases[1]
+    assert wet.vehicle_path == (moved / "models" / "vehicle_friction_0.2.yaml").resolve()
+    assert load_vehicle(wet.vehicle_path).friction == 0.2
+    assert load_track(wet.track_path).rigid and not load_track(again.cases[0].track_path).rigid
+    # the case's reference run names the same copies
+    info = json.loads((moved / "runs" / "initial" / "wet" / "run.json").read_text())
+    assert model_file(moved / "runs" / "initial" / "wet", info, "vehicle") == wet.vehicle_path
+
+
 def test_noise_command_near_a_smooth_criterion_finds_its_slope_and_little_noise(tmp_path, fake,
                                                                                capsys):
     path = case_study(tmp_path)

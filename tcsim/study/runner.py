@@ -3,9 +3,11 @@
 :class:`StudyRun` is one single-route optimization; it returns a :class:`StudyResult`. It
 writes nothing unless it is given an output folder, which then holds::
 
-    resolved.yaml        the study with every default filled (vehicle and track: models/)
-    models/              the vehicle and track files the study resolved to (their chains of
-                         ``extends`` merged), so the folder can be moved
+    resolved.yaml        the study with every default filled (vehicle and track, the cases'
+                         too: models/)
+    models/              the vehicle and track files the study and its cases resolved to
+                         (their chains of ``extends`` merged, their profiles beside them), so
+                         the folder can be moved
     evaluations.jsonl    the journal (one line per evaluation)
     cases.jsonl          with cases: the journal of the cases' simulations (one line per
                          case of an evaluation), so that an interrupted evaluation resumes
@@ -27,6 +29,7 @@ Progress lines go to the function given, else to the logger ``tcsim.study`` (lev
 
 from __future__ import annotations
 
+import filecmp
 import logging
 import os
 import shutil
@@ -195,7 +198,7 @@ class StudyRun:
         self.conditions = study.conditions()
         self.x0 = geometry.free_parameters(study.initial, study.idz)
         self.runs = {}          # label -> (run.json content, time series or None)
-        self.models = None      # {vehicle, track: file} in the output folder's models/
+        self.models = None      # {(key, source file): file} in the output folder's models/
         self.case_journal = None
         self.case_reference = None  # {case: the initial curve's value} (objective.relative)
         self.case_records = {}  # (key of x, case name) -> record of cases.jsonl
@@ -231,25 +234,41 @@ class StudyRun:
         return None, status, reason
 
     def write_models(self, root: Path) -> dict:
-        """root/models/vehicle.yaml and track.yaml: the study's files with their bases merged
-        in, and the profile files they name, copied beside them; returns {key: file}."""
+        """root/models/: the study's vehicle.yaml and track.yaml and each case's own vehicle or
+        track file (as vehicle_<its name>.yaml, ...), each with its bases merged in and the
+        profile files it names copied beside it; returns {(key, source file): file}."""
         from tcsim.model.parameters import resolved_parameters
         folder = root / MODELS
-        paths = {"vehicle": self.study.vehicle_path, "track": self.study.track_path}
-        resolved = {key: resolved_parameters(path, key) for key, path in paths.items()}
-        folder.mkdir(parents=True, exist_ok=True)  # both files read: now write
+        names = {("vehicle", self.study.vehicle_path): "vehicle.yaml",
+                 ("track", self.study.track_path): "track.yaml"}
+        for case in self.cases:
+            for key in ("vehicle", "track"):
+                source = getattr(case, f"{key}_path")
+                if (key, source) not in names:
+                    names[(key, source)] = _free_name(f"{key}_{source.stem}.yaml",
+                                                      names.values())
+        resolved = {k: resolved_parameters(k[1], k[0]) for k in names}
+        folder.mkdir(parents=True, exist_ok=True)  # every file read: now write
         files = {}
-        for key, data in resolved.items():
+        for (key, source), data in resolved.items():
             contact = data.get("contact", {})
             for name in ("wheel_profile", "rail_profile"):
                 if Path(str(contact.get(name, ""))).is_absolute():
-                    with atomic_path(folder / Path(contact[name]).name) as tmp:
-                        shutil.copy2(contact[name], tmp)
-                    contact[name] = Path(contact[name]).name
-            files[key] = folder / f"{key}.yaml"
-            write_atomic(files[key], f"# {key} file of study '{self.study.name}', resolved from "
-                                  f"{paths[key]}\n" + yaml.safe_dump(data, sort_keys=False))
+                    contact[name] = _copy_profile(Path(contact[name]), folder)
+            files[(key, source)] = folder / names[(key, source)]
+            write_atomic(files[(key, source)],
+                         f"# {key} file of study '{self.study.name}', resolved from {source}\n"
+                         + yaml.safe_dump(data, sort_keys=False))
         return files
+
+    def resolved_cases(self) -> dict:
+        """resolved_yaml's change of the cases for the output folder: each case names the
+        folder's own copies of its files (models/)."""
+        if not self.cases:
+            return {}
+        rel = {k: path.relative_to(self.out).as_posix() for k, path in self.models.items()}
+        return {"cases": [dict(c.to_dict(), vehicle=rel[("vehicle", c.vehicle_path)],
+                               track=rel[("track", c.track_path)]) for c in self.cases]}
 
     def _case_of_study(self) -> Case:
         """The study's own running condition (a study without cases has only it)."""
@@ -441,12 +460,9 @@ class StudyRun:
         """run.json's vehicle and track, relative to the run's folder: the output folder's
         models/, or for a run outside an output folder, models/ written into the run's; a
         case's own vehicle or track file where it has one."""
-        files = dict(self.models if self.models is not None else self.write_models(folder))
-        for key in ("vehicle", "track"):
-            if getattr(case, f"{key}_path") != getattr(self.study, f"{key}_path"):
-                files[key] = Path(getattr(case, f"{key}_path"))
-        return {key: os.path.relpath(path.resolve(), folder.resolve())
-                for key, path in files.items()}
+        files = self.models if self.models is not None else self.write_models(folder)
+        return {key: os.path.relpath(files[(key, getattr(case, f"{key}_path"))].resolve(),
+                                     folder.resolve()) for key in ("vehicle", "track")}
 
     def route_arguments(self) -> dict:
         """Keyword arguments of geometry.Route besides the curve."""
@@ -560,7 +576,8 @@ class StudyRun:
                 self.models = self.write_models(self.out)
                 # vehicle and track: the folder's own copies, so that the folder can move
                 write_atomic(self.out / "resolved.yaml", self.study.resolved_yaml(
-                    vehicle=f"{MODELS}/vehicle.yaml", track=f"{MODELS}/track.yaml", output=None))
+                    vehicle=f"{MODELS}/vehicle.yaml", track=f"{MODELS}/track.yaml", output=None,
+                    **self.resolved_cases()))
                 if self.cases:
                     self.case_journal = Journal(self.out, self.fingerprint, CASES_FILENAME)
                     self.case_records = {(key_of(r["params"]), r["case"]): r
@@ -718,6 +735,27 @@ def band_speeds(cases) -> list:
 
 def _of_case(case) -> str:
     return f" ({case.name}, {case.speed_kmh:.2f} km/h)" if case.name else ""
+
+
+def _free_name(name: str, taken) -> str:
+    """name, or name with _2, _3, ... before its suffix, whichever is not taken."""
+    stem, suffix = name.rsplit(".", 1)
+    k = 1
+    while name in taken:
+        k += 1
+        name = f"{stem}_{k}.{suffix}"
+    return name
+
+
+def _copy_profile(source: Path, folder: Path) -> str:
+    """Copy a profile file into folder under its own name (or a free one, if another file of
+    that name is there already); returns the name."""
+    taken = {p.name for p in folder.iterdir() if not filecmp.cmp(p, source, shallow=False)}
+    name = _free_name(source.name, taken)
+    if not (folder / name).exists():
+        with atomic_path(folder / name) as tmp:
+            shutil.copy2(source, tmp)
+    return name
 
 
 def _ratio(a, b):
