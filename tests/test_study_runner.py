@@ -253,3 +253,14 @@ def test_a_killed_run_resumes_where_it_stopped(tmp_path, fake):
     assert resumed["new_evaluations"] == reference["evaluations"] - done
     assert resumed["evaluations"] == reference["evaluations"]
     assert resumed["coefficients"] == reference["coefficients"] and resumed["QF"] == reference["QF"]
+
+
+def test_workers_on_a_single_route_of_one_case_are_ignored_with_a_warning(tmp_path, fake,
+                                                                         monkeypatch, capsys):
+    def no_pool(workers):
+        raise AssertionError("a worker pool for one simulation at a time")
+
+    monkeypatch.setattr(runner, "ProcessSimulation", no_pool)
+    assert main(["run", str(study_file(tmp_path, i_lim=2)), "--workers", "2"]) == 0
+    assert "--workers 2 is ignored" in capsys.readouterr().err
+    assert fake.calls > 0 and (tmp_path / "out" / "best.json").exists()

@@ -77,6 +77,9 @@ def cmd_run(args) -> int:
         run_multi(study, args.max_evals, args.workers, progress=_print, scheduler=scheduler)
         print(f"report: {study.output / 'report.md'}")
     else:
+        if args.workers > 1 and len(study.cases) < 2:
+            print(f"warning: --workers {args.workers} is ignored: a single route of one case "
+                  "asks for one simulation at a time", file=sys.stderr)
         run_study(study, args.max_evals, progress=_print, workers=args.workers,
                   scheduler=args.scheduler)
     return 0

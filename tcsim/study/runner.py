@@ -789,6 +789,8 @@ def run_study(study, max_evals=None, progress=None, simulator=None, out_dir=None
         with cluster.connect(scheduler, workers) as client:
             remote = cluster.RemoteSimulation(client, simulate)
             return StudyRun(study, out, progress, remote, max_evals).run().best
+    # one case asks for one simulation at a time: worker processes would only wait
+    workers = workers if len(study.cases) > 1 else 1
     return StudyRun(study, out, progress, simulator, max_evals, workers).run().best
 
 
