@@ -193,6 +193,10 @@ def speed_runs(args):
     start = time.perf_counter()
     exact = simulate(route, vehicle, builtin("track", args.track), 87.33 / 3.6,
                      settings=dict(settings, compiled_suspension=False)).summary
+    if exact["QF1"] is None or rows[0]["QF1"] is None:
+        print(f"  with Exudyn's suspension connectors (the exact path): {exact['status']}, "
+              f"{exact['reason']}")
+        return
     print(f"  with Exudyn's suspension connectors (the exact path): wall "
           f"{time.perf_counter() - start:.2f} s, QF1 {exact['QF1']} "
           f"({exact['QF1'] / rows[0]['QF1'] - 1:+.3%}), QF2 {exact['QF2']} "

@@ -101,5 +101,8 @@ def test_a_repeated_state_gets_the_forces_of_its_own_evaluation():
     assert abs(lateral[7] - first[7]) > 1e3           # a new evaluation, not a copy [N]
     assert call(None, 0.1, 0, q_a, v_a) == first      # a retried step's first stage
     assert call(None, 0.2, 0, q_a, v_a) != first      # another time is another call
-    assert system.evaluations == n0 + 3 and system.repeated == 2
+    v_b = list(v_a)
+    v_b[7] += 0.01                                   # the same place, moving sideways
+    assert call(None, 0.1, 0, q_a, v_b) != first
+    assert system.evaluations == n0 + 4 and system.repeated == 2
     np.testing.assert_allclose(first, direct_a, rtol=1e-9, atol=1e-6)

@@ -22,8 +22,12 @@ def systems():
             for c in (True, False)]
 
 
-def test_the_compiled_suspension_gives_exudyns_accelerations():
+def test_the_compiled_suspension_gives_exudyns_static_state_and_accelerations():
     compiled, exudyn = systems()
+    # the static state in the arc balances the wheel loads against the contact alone
+    np.testing.assert_allclose(compiled.q0, exudyn.q0, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(compiled.v0, exudyn.v0, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(compiled.static_wheel_loads, exudyn.static_wheel_loads, rtol=1e-9)
     rng = np.random.default_rng(7)
     scale_q = np.array([2e-3] * 3 + [2e-2] * 3)             # m, rad
     scale_v = np.array([0.2] * 3 + [0.5] * 3)               # m/s, rad/s

@@ -150,11 +150,9 @@ class VehicleTrackSystem:
 
     def _force_user_function(self, mbs, t, item, q, q_t):
         # Exudyn's DOPRI5 evaluates all seven stages of a step, though the first is the state
-        # the step before ended in (first same as last), and a step retried after a rejection
-        # starts from the state of the rejected try: both come again bit for bit (lists of
-        # floats), so they are answered from the last call and from the step's first call,
-        # 13 % of the calls of a run. Exudyn passes lists; a list crosses back faster than an
-        # array (0.7 us a call), and numba must not take q_t as a list.
+        # the step before ended in, and a retried step starts from the rejected try's: both
+        # come again as equal lists and are answered from the last call or the step's first.
+        # A list crosses back faster than an array (0.7 us a call); numba must not take lists.
         call = (t, q, q_t)
         last = self._last_call
         if call == last[0]:
@@ -292,14 +290,22 @@ class VehicleTrackSystem:
     def _vertical_force(self, q, v, z_w, z_rail):
         """Contact force along the track normal on the leading wheelset [N]."""
         self._place(q, v, z_w, z_rail, self.speed / self.vehicle.rolling_radius)
-        self.evaluate(0.0, q, v)
-        return self.force[8]
+        return self._contact_forces(q, v)[8]
 
     def _spin_torque(self, q, v, z_w, z_rail, spin):
         """Creep torque about the leading wheelset's axle [N m] at the given spin [rad/s]."""
         self._place(q, v, z_w, z_rail, spin)
-        self.evaluate(0.0, q, v)
-        return self.force[10]
+        return self._contact_forces(q, v)[10]
+
+    def _contact_forces(self, q, v):
+        """The contact object's forces at t = 0 without the compiled suspension's (the static
+        state balances the wheel loads against the contact alone)."""
+        p = self.parameters
+        suspension, p[wr.P_SUSPENSION] = p[wr.P_SUSPENSION], 0.0
+        try:
+            return self.evaluate(0.0, q, v)
+        finally:
+            p[wr.P_SUSPENSION] = suspension
 
     def _place(self, q, v, z_w, z_rail, spin):
         """Bodies on the track frame at their arc lengths: wheelset axles at height z_w, car

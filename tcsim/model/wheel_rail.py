@@ -4,7 +4,7 @@ One call of :func:`evaluate` per state computes, for both wheelsets and all four
 kinematics in the route's 3-D track frame -> contact kernel (every local contact of a wheel with
 its rail) -> Hertz normal force -> creepages -> fast creep forces -> forces and moments on the
 wheelset and reactions on the travelling track masses, plus the constant-speed force on the car
-body. Exudyn calls it once per right-hand-side evaluation through a single ObjectGenericODE2
+body and (P_SUSPENSION) the primary suspension's forces. Exudyn calls it once per right-hand-side evaluation through a single ObjectGenericODE2
 force user function spanning all nodes (assembly.py), so nothing has to be cached between user
 functions.
 
@@ -41,9 +41,9 @@ from tcsim.jit import njit
 # when P_SUSPENSION is 1 (see suspension())
 (P_SPEED, P_S_START, P_KP, P_KD, P_R0, P_HALF_BASE, P_MU, P_G, P_NU, P_FLEXIBLE, P_SUSPENSION,
  P_SEMI_WHEELBASE, P_SPRING_HALF_SPACING, P_BODY_HEIGHT, P_SPRING_OFFSET) = range(15)
-P_STIFFNESS = 15        # kx, ky, kz [N/m]
-P_DAMPING = 18          # dx, dy, dz [N s/m]
-N_PARAMETERS = 21
+P_STIFFNESS = P_SPRING_OFFSET + 1    # kx, ky, kz [N/m]
+P_DAMPING = P_STIFFNESS + 3           # dx, dy, dz [N s/m]
+N_PARAMETERS = P_DAMPING + 3
 MIN_CURVATURE_RATIO = 1e-3  # conformal contacts (B <= 0): B taken as this times A (Hertz fast
 #                             path range); a non-Hertzian patch would need a multi-zone model
 
@@ -237,12 +237,13 @@ def _wheelset(q, qt, o, base, flexible, par, ds, pos, dpos, rot, tables, s_guess
 
 @njit
 def suspension(q, qt, par, force):
-    """Primary suspension forces added to force: at each of the four axle boxes a linear
-    spring-damper in the car body's frame between the body point (+-a, +-b, -h_b) and the
-    wheelset point (0, +-b, 0), both in their bodies' frames, as Exudyn's
-    ObjectConnectorRigidBodySpringDamper without intrinsic formulation computes it with zero
-    rotational stiffness: f = K (A0^T (p1 - p0) - offset) + D A0^T (v1 - v0), in the body's
-    frame, pushing the body by A0 f and the wheelset by -A0 f."""
+    """Primary suspension forces [N] and local torques [N m] added to force: at each of the
+    four axle boxes a linear spring-damper in the car body's frame between the body point
+    (+-a, +-b, -h_b) and the wheelset point (0, +-b, 0) [m], both in their bodies' frames, as
+    Exudyn's ObjectConnectorRigidBodySpringDamper without intrinsic formulation computes it
+    with zero rotational stiffness: f = K (A0^T (p1 - p0) - offset) + D A0^T (v1 - v0), in the
+    body's frame, pushing the body by A0 f and the wheelset by -A0 f. par: P_SEMI_WHEELBASE ..
+    P_DAMPING (SI)."""
     a = par[P_SEMI_WHEELBASE]
     b = par[P_SPRING_HALF_SPACING]
     hb = par[P_BODY_HEIGHT]

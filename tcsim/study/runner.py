@@ -261,14 +261,15 @@ class StudyRun:
                          + yaml.safe_dump(data, sort_keys=False))
         return files
 
-    def resolved_cases(self) -> dict:
-        """resolved_yaml's change of the cases for the output folder: each case names the
-        folder's own copies of its files (models/)."""
-        if not self.cases:
-            return {}
+    def resolved_models(self) -> dict:
+        """resolved_yaml's changes for the output folder: the study and each case name the
+        folder's own copies of their files (models/)."""
         rel = {k: path.relative_to(self.out).as_posix() for k, path in self.models.items()}
-        return {"cases": [dict(c.to_dict(), vehicle=rel[("vehicle", c.vehicle_path)],
-                               track=rel[("track", c.track_path)]) for c in self.cases]}
+        files = {key: rel[(key, getattr(self.study, f"{key}_path"))] for key in ("vehicle", "track")}
+        if self.cases:
+            files["cases"] = [dict(c.to_dict(), vehicle=rel[("vehicle", c.vehicle_path)],
+                                   track=rel[("track", c.track_path)]) for c in self.cases]
+        return files
 
     def _case_of_study(self) -> Case:
         """The study's own running condition (a study without cases has only it)."""
@@ -576,8 +577,7 @@ class StudyRun:
                 self.models = self.write_models(self.out)
                 # vehicle and track: the folder's own copies, so that the folder can move
                 write_atomic(self.out / "resolved.yaml", self.study.resolved_yaml(
-                    vehicle=f"{MODELS}/vehicle.yaml", track=f"{MODELS}/track.yaml", output=None,
-                    **self.resolved_cases()))
+                    output=None, **self.resolved_models()))
                 if self.cases:
                     self.case_journal = Journal(self.out, self.fingerprint, CASES_FILENAME)
                     self.case_records = {(key_of(r["params"]), r["case"]): r
@@ -739,11 +739,11 @@ def _of_case(case) -> str:
 
 def _free_name(name: str, taken) -> str:
     """name, or name with _2, _3, ... before its suffix, whichever is not taken."""
-    stem, suffix = name.rsplit(".", 1)
+    stem, suffix = Path(name).stem, Path(name).suffix
     k = 1
     while name in taken:
         k += 1
-        name = f"{stem}_{k}.{suffix}"
+        name = f"{stem}_{k}{suffix}"
     return name
 
 
