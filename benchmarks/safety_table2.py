@@ -13,15 +13,14 @@ prints a Markdown table (docs/stability.md) and, with --csv, writes one row per 
 """
 
 import argparse
-import csv
 import json
 import sys
 from pathlib import Path
 
 from tcsim import timeseries
-from tcsim.atomic import atomic_path
 from tcsim.model.parameters import load_vehicle
 from tcsim.safety import safety_indicators
+from tcsim.study.results import write_csv
 
 CURVES = (("initial", "initial"), ("parabola", "parabola"), ("best", "optimum"))
 FIELDS = ("route", "curve", "R_m", "speed_kmh", "status", "YQ_max", "YQ_limit", "YQ_wheel",
@@ -98,10 +97,7 @@ def main(argv=None):
     print(f"{len(rows)} runs, statuses {sorted(statuses)}; indicators from "
           f"{sorted({r['source'] for r in rows})}")
     if args.csv:
-        with atomic_path(args.csv) as tmp, open(tmp, "w", newline="") as fh:
-            writer = csv.DictWriter(fh, FIELDS)
-            writer.writeheader()
-            writer.writerows(rows)
+        write_csv(rows, args.csv, FIELDS)
     return 0
 
 
