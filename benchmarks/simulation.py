@@ -16,12 +16,14 @@ track coordinates with spring-dampers and no user function, fixed-step DOPRI5 at
         [--tol 1e-5] [--max-step 0.004]
     python benchmarks/simulation.py --convergence    # QF1, QF2 with tolerance / sampling halved
     python benchmarks/simulation.py --vehicle passenger_coach [--runs 3]
+        [--track flexible_discrete flexible_massless flexible_massless_spin]
 
 With --vehicle, that vehicle and the freight car run Route 1 in turns in the same process, at
 the same speed (and the vehicle once more at 140 km/h): wall time per simulated second of each,
 their ratio (median of the runs' ratios, each run's pair back to back), contact evaluations per
 simulated second and the cost of one evaluation, and each one's multiple of its floor; for each
-track given.
+track given, every track's pair in each run, and each vehicle's cost against its cost on the
+first track (the massless tracks at max_step 4 ms, TRACK_SETTINGS).
 
 Stability (where a disturbance grows, the critical speeds): tcsim stability STUDY, or
 python -m tcsim.stability.
@@ -48,6 +50,10 @@ from tcsim.simulate import SimulationSettings, simulate
 
 
 DEFAULTS = SimulationSettings()
+# the massless tracks' DOPRI5 setting in the --vehicle runs (the design studies'); the paper's
+# track runs at the defaults (its step is held at 0.61 ms by its track masses)
+TRACK_SETTINGS = {"flexible_massless": {"max_step": 0.004},
+                  "flexible_massless_spin": {"max_step": 0.004}}
 
 
 def route_1():
@@ -257,59 +263,63 @@ def track_speed(args, track_name):
 
 
 def vehicle_ratio(args):
-    """vehicle_ratio_on for each track."""
-    for track in args.track:
-        vehicle_ratio_on(args, track)
-
-
-def vehicle_ratio_on(args, track_name):
-    """The vehicle's wall time per simulated second against the freight car's, measured in
-    turns in this process (a shared machine: ratios, medians of the runs)."""
+    """The vehicle's wall time per simulated second against the freight car's on each track,
+    and on each track against the first track's, measured in turns in this process (each run:
+    every track's pair back to back; a shared machine: ratios, medians of the runs)."""
     route = Route(standard_curve(degree=5, R=1200.0, H=0.075, l0=48.73), straight_length=50.0,
                   arc_length=100.0, run_out=15.0)      # room for the coach's 10.8 m overhang
-    track = builtin("track", track_name)
     settings = dict(absolute_tolerance=args.tol, relative_tolerance=args.tol)
     names = ("freight_2axle", args.vehicle)
-    for name in names:                                  # warm-up: compile, tables
-        simulate(route, builtin("vehicle", name), track, 87.33 / 3.6,
-                 settings=dict(settings, end_s=route.tc_start))
+    for track in args.track:                            # warm-up: compile, tables
+        for name in names:
+            simulate(route, builtin("vehicle", name), builtin("track", track), 87.33 / 3.6,
+                     settings=dict(settings, end_s=route.tc_start))
 
-    def cost(name, speed_kmh):
-        r = simulate(route, builtin("vehicle", name), track, speed_kmh / 3.6, settings=settings)
+    def cost(name, track, speed_kmh):
+        r = simulate(route, builtin("vehicle", name), builtin("track", track), speed_kmh / 3.6,
+                     settings=dict(settings, **TRACK_SETTINGS.get(track, {})))
         s = r.summary
-        print(f"  {name:16s} {speed_kmh:6.2f} km/h: {r.status}, wall {s['wall_time']:.2f} s for "
-              f"{s['simulated_time']:.2f} s simulated, {s['steps']} steps, "
-              f"{s['contact_evaluations']} contact evaluations "
+        print(f"  {track:22s} {name:16s} {speed_kmh:6.2f} km/h: {r.status}, wall "
+              f"{s['wall_time']:.2f} s for {s['simulated_time']:.2f} s simulated, {s['steps']} "
+              f"steps, {s['contact_evaluations']} contact evaluations "
               f"({1e6 * s['contact_time'] / s['contact_evaluations']:.1f} us each), QF1 {s['QF1']}",
               flush=True)
         return s["wall_time"] / s["simulated_time"], s
-    rows = []
+    rows = {track: [] for track in args.track}
     for k in range(args.runs):
         print(f"run {k + 1}:")
-        (f, fs), (c, cs) = cost(names[0], 87.33), cost(names[1], 87.33)
-        rows.append(dict(freight=f, vehicle=c, ratio=c / f,
-                         eval_ratio=(cs["contact_time"] / cs["contact_evaluations"])
-                         / (fs["contact_time"] / fs["contact_evaluations"]),
-                         evals_ratio=(cs["contact_evaluations"] / cs["simulated_time"])
-                         / (fs["contact_evaluations"] / fs["simulated_time"])))
-    fast, _ = cost(names[1], 140.0)
-    med = {key: statistics.median(r[key] for r in rows) for key in rows[0]}
-    print(f"\nRoute 1 (87.33 km/h), {track_name} track, median of {args.runs} runs in turns:")
-    print(f"  wall time per simulated second  freight_2axle {med['freight']:.3f}, "
-          f"{args.vehicle} {med['vehicle']:.3f} ({args.vehicle} at 140 km/h: {fast:.3f})")
-    ratios = ", ".join(f"{r['ratio']:.2f}" for r in rows)
-    print(f"  ratio {args.vehicle} / freight_2axle  {med['ratio']:.2f} (median of the runs' "
-          f"ratios {ratios})")
-    print(f"  cost of one contact evaluation  x{med['eval_ratio']:.2f}; contact evaluations "
-          f"per simulated second x{med['evals_ratio']:.2f}")
-    coordinates = track_coordinates(load_track(track))
-    for name, cost in zip(names, (med["freight"], med["vehicle"])):
-        veh = load_vehicle(builtin("vehicle", name))
-        bodies = 1 + veh.wheelsets + (0 if veh.bogie is None else 2)
-        base = statistics.median(floor_seconds(bodies, coordinates * veh.wheelsets)
-                                 for _ in range(3))
-        print(f"  {name:16s} {cost / base:.1f} x its Exudyn floor ({bodies} bodies, "
-              f"{coordinates * veh.wheelsets} track coordinates: {base:.4f} s)")
+        for track in args.track:
+            (f, fs), (c, cs) = cost(names[0], track, 87.33), cost(names[1], track, 87.33)
+            rows[track].append(dict(
+                freight=f, vehicle=c, ratio=c / f,
+                eval_ratio=(cs["contact_time"] / cs["contact_evaluations"])
+                / (fs["contact_time"] / fs["contact_evaluations"]),
+                evals_ratio=(cs["contact_evaluations"] / cs["simulated_time"])
+                / (fs["contact_evaluations"] / fs["simulated_time"])))
+    first = args.track[0]
+    for track in args.track:
+        fast, _ = cost(names[1], track, 140.0)
+        med = {key: statistics.median(r[key] for r in rows[track]) for key in rows[track][0]}
+        print(f"\nRoute 1 (87.33 km/h), {track} track, median of {args.runs} runs in turns:")
+        print(f"  wall time per simulated second  freight_2axle {med['freight']:.3f}, "
+              f"{args.vehicle} {med['vehicle']:.3f} ({args.vehicle} at 140 km/h: {fast:.3f})")
+        ratios = ", ".join(f"{r['ratio']:.2f}" for r in rows[track])
+        print(f"  ratio {args.vehicle} / freight_2axle  {med['ratio']:.2f} (median of the runs' "
+              f"ratios {ratios})")
+        print(f"  cost of one contact evaluation  x{med['eval_ratio']:.2f}; contact evaluations "
+              f"per simulated second x{med['evals_ratio']:.2f}")
+        for name, key in zip(names, ("freight", "vehicle")):
+            against = [r[key] / r0[key] for r, r0 in zip(rows[track], rows[first])]
+            print(f"  {name:16s} against {first}: {statistics.median(against):.3f} (median of "
+                  f"the runs' ratios {', '.join(f'{x:.3f}' for x in against)})")
+        coordinates = track_coordinates(load_track(builtin("track", track)))
+        for name, cost_s in zip(names, (med["freight"], med["vehicle"])):
+            veh = load_vehicle(builtin("vehicle", name))
+            bodies = 1 + veh.wheelsets + (0 if veh.bogie is None else 2)
+            base = statistics.median(floor_seconds(bodies, coordinates * veh.wheelsets)
+                                     for _ in range(3))
+            print(f"  {name:16s} {cost_s / base:.1f} x its Exudyn floor ({bodies} bodies, "
+                  f"{coordinates * veh.wheelsets} track coordinates: {base:.4f} s)")
 
 
 def convergence(args):

@@ -11,12 +11,18 @@ tolerance (P_CT, filtered QF1 1 %; (Y/Q)_2m, (sum Y)_2m 3 %; QF1 2 %), and the l
 wheelset's mean creepages in the arc (20 m to 100 m past the TC) on both tracks.
 
     python benchmarks/track_equivalence.py [--quick] [--max-step 0.004] [--out FILE.csv]
+        (the coach also on flexible_massless_spin: FAST_TRACKS)
     python benchmarks/track_equivalence.py --stability    # the linear critical speeds
+    python benchmarks/track_equivalence.py --cycles [--max-step 0.004]   # the nonlinear cycles
 
 The paper's track runs with the default settings (its step is held at 0.61 ms by its track
 masses); the massless track with DOPRI5's largest step at --max-step (the design studies').
 
---quick: Routes 1 and 2 with the freight car only.
+--quick: Routes 1 and 2 with the freight car only; --vehicle NAME: only that vehicle's runs.
+
+--cycles: the freight car's nonlinear cycles of tcsim.stability (200 m after 0.2 mm and 5 mm of
+the leading wheelset, on the straight and in Route 1's arc entered through its Bloss curve, at
+30, 60, 90 and 120 km/h) on both tracks: the worse wheelset's amplitude, frequency and cycle.
 """
 
 import argparse
@@ -28,10 +34,22 @@ from tcsim.geometry import Route, TransitionCurve, parabola, standard_curve, tra
 from tcsim.model.parameters import builtin, load_track, load_vehicle
 from tcsim.objectives import COMFORT_FILTERED, criterion_value
 from tcsim.simulate import simulate
-from tcsim.stability import hunting, linear_critical_speed, linear_scan
+from tcsim.stability import (
+    LARGE_DISTURBANCE,
+    SMALL_DISTURBANCE,
+    Arc,
+    disturbed_run,
+    hunting,
+    linear_critical_speed,
+    linear_scan,
+)
 from tcsim.study.results import write_csv
 
 TRACKS = ("flexible_discrete", "flexible_massless")
+# the fast tracks each vehicle's runs are compared on: the coach's creep saturates in two-point
+# contact, where the quasi-static spin changes its creepages (docs/results.md)
+FAST_TRACKS = {"freight_2axle": ("flexible_massless",),
+               "passenger_coach": ("flexible_massless", "flexible_massless_spin")}
 # (route, R [m], H [m], a_lim [m/s^2], speed [km/h]) of Table 2
 TABLE2 = (("Route 1", 1200.0, 0.075, 0.0, 87.33), ("Route 2", 1200.0, 0.075, 0.6, 130.21),
           ("Route 3", 2000.0, 0.045, 0.0, 87.33), ("Route 4", 2000.0, 0.045, 0.3, 130.21))
@@ -96,49 +114,89 @@ def linear_critical_speeds(kmh=np.arange(10.0, 62.0, 4.0)):
                           for v, z, m in zip(kmh, zeta, modes)), flush=True)
 
 
+CYCLE_SPEEDS = (30.0, 60.0, 90.0, 120.0)   # km/h, docs/stability.md's scan
+
+
+def nonlinear_cycles(max_step):
+    """The freight car's motion after the small and the large disturbance on both tracks, on
+    the straight and in Route 1's arc (tcsim.stability.disturbed_run), each pair printed with
+    the massless track's differences in amplitude and frequency."""
+    vehicle = load_vehicle(builtin("vehicle", "freight_2axle"))
+    tracks = {name: load_track(builtin("track", name)) for name in TRACKS}
+    settings = {TRACKS[0]: {}, TRACKS[1]: {"max_step": max_step}}
+    arc = Arc(standard_curve(5, 1200.0, 0.075, 48.73))
+    for kmh in CYCLE_SPEEDS:
+        for place, where in (("straight", {}), ("arc", {"arc": arc})):
+            for d in (SMALL_DISTURBANCE, LARGE_DISTURBANCE):
+                if where:
+                    where = dict(where, through_tc=d == SMALL_DISTURBANCE)
+                m = [disturbed_run(vehicle, tracks[t], kmh / 3.6, d, settings=settings[t],
+                                   **where) for t in TRACKS]
+                print(f"{kmh:5.0f} km/h {place:8s} after {1e3 * d:g} mm: amplitude "
+                      f"{1e3 * m[0].amplitude:.2f} / {1e3 * m[1].amplitude:.2f} mm "
+                      f"({m[1].amplitude / m[0].amplitude - 1:+.1%}), frequency "
+                      f"{m[0].frequency:.3f} / {m[1].frequency:.3f} Hz "
+                      f"({m[1].frequency / m[0].frequency - 1:+.1%}), cycle {m[0].cycle} / "
+                      f"{m[1].cycle}, growth per 20 m {m[0].growth:.3f} / {m[1].growth:.3f}",
+                      flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--stability", action="store_true",
                         help="only the linear critical speeds on both tracks")
+    parser.add_argument("--cycles", action="store_true",
+                        help="only the nonlinear cycles on both tracks")
     parser.add_argument("--max-step", type=float, default=0.004,
                         help="DOPRI5's largest step [s] on the massless track (the paper's track "
                         "runs with the default settings)")
+    parser.add_argument("--vehicle", default=None, help="only this vehicle's runs")
     parser.add_argument("--out", default=None, help="CSV of the rows")
     args = parser.parse_args()
     if args.stability:
         linear_critical_speeds()
         return
+    if args.cycles:
+        nonlinear_cycles(args.max_step)
+        return
     rows = []
     for vehicle, route, curve_name, curve, kmh in cases(args.quick):
-        m = {TRACKS[0]: measures(vehicle, curve, kmh, TRACKS[0], {}),
-             TRACKS[1]: measures(vehicle, curve, kmh, TRACKS[1], {"max_step": args.max_step})}
-        ref, fast = m[TRACKS[0]], m[TRACKS[1]]
-        row = dict(vehicle=vehicle, route=route, curve=curve_name, l0=curve.l0, speed_kmh=kmh,
-                   status=f"{ref['status']}/{fast['status']}",
-                   steps=f"{ref['steps']}/{fast['steps']}",
-                   wall_ratio=fast["wall"] / ref["wall"])
-        text = []
-        for key, tol in TOLERANCES.items():
-            if key not in ref or key not in fast:
-                continue
-            diff = fast[key] / ref[key] - 1.0
-            row[key], row[key + "_massless"], row[key + "_diff"] = ref[key], fast[key], diff
-            text.append(f"{key} {ref[key]:.4g} -> {fast[key]:.4g} ({diff:+.2%}"
-                        f"{'' if abs(diff) <= tol else ' MISS'})")
-        for key in ("xi_1R_arc", "eta_1R_arc", "xi_1L_arc", "eta_1L_arc"):
-            if key in ref and key in fast:
-                row[key], row[key + "_massless"] = ref[key], fast[key]
-        creep = ", ".join(f"{k[:-4]} {row[k]:.3e}/{row[k + '_massless']:.3e}"
-                          for k in ("xi_1R_arc", "eta_1R_arc", "xi_1L_arc", "eta_1L_arc")
-                          if k in row)
-        text.append(f"mean creepages in the arc (paper's/massless track) {creep}")
-        rows.append(row)
-        print(f"{vehicle} {route} {curve_name} ({curve.l0:.2f} m, {kmh:.2f} km/h) "
-              f"{row['status']}, steps {row['steps']}, wall x{row['wall_ratio']:.2f}: "
-              + "; ".join(text), flush=True)
+        if args.vehicle not in (None, vehicle):
+            continue
+        ref = measures(vehicle, curve, kmh, TRACKS[0], {})
+        for track in FAST_TRACKS[vehicle]:
+            fast = measures(vehicle, curve, kmh, track, {"max_step": args.max_step})
+            rows.append(compared(vehicle, route, curve_name, curve, kmh, track, ref, fast))
     if args.out:
         write_csv(rows, args.out, list(dict.fromkeys(k for r in rows for k in r)))
+
+
+def compared(vehicle, route, curve_name, curve, kmh, track, ref, fast):
+    """The row of one run on the paper's track (ref) and on a fast track, printed."""
+    row = dict(vehicle=vehicle, route=route, curve=curve_name, l0=curve.l0, speed_kmh=kmh,
+               track=track, status=f"{ref['status']}/{fast['status']}",
+               steps=f"{ref['steps']}/{fast['steps']}",
+               wall_ratio=fast["wall"] / ref["wall"])
+    text = []
+    for key, tol in TOLERANCES.items():
+        if key not in ref or key not in fast:
+            continue
+        diff = fast[key] / ref[key] - 1.0
+        row[key], row[key + "_massless"], row[key + "_diff"] = ref[key], fast[key], diff
+        text.append(f"{key} {ref[key]:.4g} -> {fast[key]:.4g} ({diff:+.2%}"
+                    f"{'' if abs(diff) <= tol else ' MISS'})")
+    for key in ("xi_1R_arc", "eta_1R_arc", "xi_1L_arc", "eta_1L_arc"):
+        if key in ref and key in fast:
+            row[key], row[key + "_massless"] = ref[key], fast[key]
+    creep = ", ".join(f"{k[:-4]} {row[k]:.3e}/{row[k + '_massless']:.3e}"
+                      for k in ("xi_1R_arc", "eta_1R_arc", "xi_1L_arc", "eta_1L_arc")
+                      if k in row)
+    text.append(f"mean creepages in the arc (paper's/massless track) {creep}")
+    print(f"{vehicle} {route} {curve_name} ({curve.l0:.2f} m, {kmh:.2f} km/h) {track} "
+          f"{row['status']}, steps {row['steps']}, wall x{row['wall_ratio']:.2f}: "
+          + "; ".join(text), flush=True)
+    return row
 
 
 if __name__ == "__main__":

@@ -80,6 +80,47 @@ def test_lateral_element_relaxes_as_a_kelvin_element_in_series_with_linear_creep
     system.SC.Reset()
 
 
+def test_spin_is_quasi_static_or_damped_by_creep_as_on_the_papers_track():
+    """A spin offset d omega of the centred leading wheelset: on flexible_massless_spin (spin:
+    dynamic) the creep torque about the axle changes as on the paper's track (the same creep
+    forces on the same contact), within 15 % of Kalker's linear theory, -sum G a b C11 r^2
+    d omega / V over its wheels (the hot path's coarse FASTSIM grid gives 12 % less at
+    a/b = 0.49 and xi = 2e-6); on flexible_massless (quasi-static spin) no torque acts on the
+    spin. The key belongs to the massless track only."""
+    d_omega = 1e-4
+
+    def torque_change(name):
+        system = _system(name)
+        q, v = system.q0.copy(), system.v0.copy()
+        system.evaluate(0.0, q, v)
+        torque0 = system.force[10]                 # about the leading wheelset's axle (local)
+        v[10] += d_omega
+        system.evaluate(0.0, q, v)
+        system.SC.Reset()
+        return system, torque0, system.force[10] - torque0
+
+    paper = torque_change("flexible_discrete")[2]
+    system, _, change = torque_change("flexible_massless_spin")
+    assert system.track.spin == "dynamic"
+    assert change == pytest.approx(paper, rel=1e-6)
+    veh = system.vehicle
+    kalker = 0.0
+    for wheel in (0, 1):
+        a, b = system.diag[wheel, wr.D_A], system.diag[wheel, wr.D_B]
+        c11, _, _ = kalker_coefficients(a / b, veh.poisson_ratio)
+        kalker -= (veh.shear_modulus * a * b * c11 * system.diag[wheel, wr.D_RADIUS] ** 2
+                   * d_omega / SPEED)
+    assert change == pytest.approx(kalker, rel=0.15)
+    system, torque0, change = torque_change("flexible_massless")
+    assert system.track.spin == "quasi_static" and torque0 == 0.0 and change == 0.0
+    with pytest.raises(ConfigError, match="spin"):
+        load_track({"name": "x", "type": "flexible", "spin": "dynamic",
+                    "vertical": {"mass_kg": 200, "stiffness_kN_per_m": 7e4,
+                                 "damping_kNs_per_m": 200},
+                    "lateral": {"mass_kg": 500, "stiffness_kN_per_m": 2.5e4,
+                                "damping_kNs_per_m": 500}})
+
+
 @pytest.mark.slow
 def test_route_2_on_the_massless_track_gives_the_papers_design_criteria():
     """Route 2 (Bloss, 72.66 m, 130.21 km/h): the design criteria on the massless track

@@ -118,6 +118,7 @@ class VehicleTrackSystem:
                             wr.TRACK_MASSLESS if self.massless else wr.TRACK_RIGID)
         p[wr.P_KT], p[wr.P_KTY] = track.vertical_stiffness, track.lateral_stiffness
         p[wr.P_CTY] = track.lateral_damping
+        p[wr.P_SPIN_DYNAMIC] = 1.0 if track.spin == "dynamic" else 0.0
         p[wr.P_QS_TOLERANCE] = wr.QS_TOLERANCE_SETUP     # QS_TOLERANCE once set up (below)
         self.compiled_suspension = bool(compiled_suspension)
         p[wr.P_SUSPENSION] = 1.0 if self.compiled_suspension else 0.0
@@ -217,7 +218,8 @@ class VehicleTrackSystem:
         self._place(q, v, z_w, z_rail, self.speed / veh.rolling_radius)
         self.static_rail_deflection = z_rail
         self.static_axle_height = z_w
-        if self.massless:      # the creepages take the quasi-static spin: no torque to balance
+        if self.massless and self.track.spin == "quasi_static":
+            # the creepages take the quasi-static spin: no torque to balance
             self.evaluate(0.0, q, v)
             self.static_wheel_loads = self.diag[:self.summary_row, wr.D_Q].copy()
             self.static_rail_deflection = float(self.diag[0, wr.D_RAIL_Z])
@@ -232,7 +234,8 @@ class VehicleTrackSystem:
         self._place(q, v, z_w, z_rail, spin)
         self.evaluate(0.0, q, v)
         self.static_wheel_loads = self.diag[:self.summary_row, wr.D_Q].copy()
-        self.static_rail_deflection = z_rail
+        self.static_rail_deflection = (float(self.diag[0, wr.D_RAIL_Z]) if self.massless
+                                       else z_rail)
         self.static_axle_height = z_w
         return q, v
 
@@ -275,7 +278,7 @@ class VehicleTrackSystem:
                 xk = x.copy()
                 xk[k] += step[k]
                 jac[:, k] = (residual(xk) - r) / step[k]
-            if self.massless:    # quasi-static spins leave their columns zero
+            if self.massless:    # quasi-static spins and the lateral integrals: zero columns
                 x = x - np.linalg.lstsq(jac, r, rcond=1e-12)[0]
             else:
                 x = x - np.linalg.solve(jac, r)

@@ -188,7 +188,7 @@ TRACK = {
                 "deflection quasi-static with the contact, the pad spring in series with "
                 "Hertz; laterally a first-order spring-damper element in series with the "
                 "contact; the wheelsets' spin by the quasi-static balance of the longitudinal "
-                "creep forces): no stiff mode holds the explicit step", required=True),
+                "creep forces, or integrated: spin): no stiff mode holds the explicit step", required=True),
     "vertical": _mass_spring_damper("rail mass under each wheel (m_t), moving vertically"),
     "lateral": _mass_spring_damper("track mass under each wheelset (m_ty), moving laterally"),
 }
@@ -197,7 +197,15 @@ TRACK = {
 MASSLESS_TRACK = dict(TRACK, vertical=_spring_damper("the rail's vertical (k_t, c_t; c_t unused: "
                                                       "quasi-static)"),
                       lateral=_spring_damper("the track's lateral (k_ty, c_ty), in series with "
-                                             "the contact:"))
+                                             "the contact:"),
+                      spin=Key(("quasi_static", "dynamic"), "quasi_static",
+                               "(massless only) the wheelsets' spin: quasi_static, the "
+                               "balance of the longitudinal creep forces about the axle (no "
+                               "stiff mode); dynamic, integrated with the wheelset's inertia "
+                               "as on the paper's track (its relaxation, about 0.3 ms, holds "
+                               "the step; for vehicles whose creep saturates in two-point "
+                               "contact, docs/results.md)"))
+TRACK_REFERENCE = dict(TRACK, spin=MASSLESS_TRACK["spin"])   # every type's keys (docs/keys.md)
 _FLEXIBLE_ONLY = ("vertical", "lateral")
 
 
@@ -301,7 +309,8 @@ class VehicleParameters:
 class TrackParameters:
     """Discrete track (Table 1): rigid, or a rail mass on a spring and damper under each wheel
     (vertical) and a track mass under each wheelset (lateral); [kg], [N/m], [N s/m]. massless:
-    the same springs and dampers without the masses (TRACK's type key)."""
+    the same springs and dampers without the masses (TRACK's type key), spin: quasi_static or
+    dynamic (MASSLESS_TRACK's spin key)."""
 
     name: str
     rigid: bool
@@ -312,6 +321,7 @@ class TrackParameters:
     lateral_mass: float = 0.0
     lateral_stiffness: float = 0.0
     lateral_damping: float = 0.0
+    spin: str = "quasi_static"
     source: str = field(default="", compare=False)
 
 
@@ -495,7 +505,7 @@ def load_track(path_or_dict) -> TrackParameters:
         vertical_mass=v.get("mass_kg", 0.0), vertical_stiffness=1e3 * v["stiffness_kN_per_m"],
         vertical_damping=1e3 * v["damping_kNs_per_m"],
         lateral_mass=lat.get("mass_kg", 0.0), lateral_stiffness=1e3 * lat["stiffness_kN_per_m"],
-        lateral_damping=1e3 * lat["damping_kNs_per_m"],
+        lateral_damping=1e3 * lat["damping_kNs_per_m"], spin=d.get("spin", "quasi_static"),
         source=_source(origin, source),
     )
 

@@ -45,10 +45,11 @@ from tcsim.jit import njit
 # of the suspension table are computed here (see suspension()), with 0 by Exudyn's connectors
 # P_FLEXIBLE is the track model (TRACK_*); P_KT, P_KTY, P_CTY: the massless track's vertical
 # stiffness, lateral stiffness [N/m] and damping [N s/m]; P_QS_TOLERANCE: the residual [N] to
-# which its quasi-static balances are solved (_wheelset_massless)
+# which its quasi-static balances are solved; P_SPIN_DYNAMIC 1: its wheelsets' spins integrated
+# with their inertia (the paper's), 0: their quasi-static balance (_wheelset_massless)
 (P_SPEED, P_S_START, P_KP, P_KD, P_R0, P_HALF_BASE, P_MU, P_G, P_NU, P_FLEXIBLE, P_SUSPENSION,
- P_WHEELSETS, P_TRACK_BASE, P_KT, P_KTY, P_CTY, P_QS_TOLERANCE) = range(17)
-N_PARAMETERS = 17
+ P_WHEELSETS, P_TRACK_BASE, P_KT, P_KTY, P_CTY, P_QS_TOLERANCE, P_SPIN_DYNAMIC) = range(18)
+N_PARAMETERS = 18
 TRACK_RIGID, TRACK_DISCRETE, TRACK_MASSLESS = 0, 1, 2
 # suspension table, one row per element between body i and body j (node offsets in q): marker
 # points in the bodies' frames [m], stiffness [N/m], damping [N s/m] and offset [m] in body i's
@@ -435,7 +436,9 @@ def _wheelset_massless(q, qt, o, base, par, ds, pos, dpos, rot, tables, s_guess,
       force[base] = dy/dt (a unit mass whose velocity is y: Exudyn integrates it explicitly);
     - the wheelset's spin from the balance of the longitudinal creep forces about the axle (no
       traction or braking): the creepages use that spin, and the axle torque is left out of the
-      spinning body, whose spin then carries only its gyroscopic part.
+      spinning body, whose spin then carries only its gyroscopic part. With par[P_SPIN_DYNAMIC]
+      the spin is the body's, driven by the axle torque as on the paper's track (its
+      relaxation, about 0.3 ms, then holds the step).
     """
     s_w, A, d, vt, wt, axle, ez, roll, yaw, V = _axle_state(q, qt, o, ds, pos, dpos, rot,
                                                              s_guess, r, R)
@@ -465,6 +468,7 @@ def _wheelset_massless(q, qt, o, base, par, ds, pos, dpos, rot, tables, s_guess,
         diag[row + side, D_RAIL_Y] = y_t
     w = np.empty(2)
     w[0], w[1], vy, dspin = warm[0], warm[1], warm[2], warm[3]
+    dynamic = par[P_SPIN_DYNAMIC] > 0.5
     rz = np.empty(2)
     jz = np.empty(2)
     for it in range(QS_ITERATIONS):
@@ -528,6 +532,8 @@ def _wheelset_massless(q, qt, o, base, par, ds, pos, dpos, rot, tables, s_guess,
                 diag[d_row, D_RADIUS] = patch[i, M_RADIUS]
                 diag[d_row, D_A] = a
                 diag[d_row, D_B] = b
+        if dynamic:
+            r_s = j_s = 0.0
         if (max(abs(rz[0]), abs(rz[1]), abs(r_y), abs(r_s) / r0) < par[P_QS_TOLERANCE]
                 or it == QS_ITERATIONS - 1):
             break
@@ -545,7 +551,9 @@ def _wheelset_massless(q, qt, o, base, par, ds, pos, dpos, rot, tables, s_guess,
     for k in range(3):
         force[o + k] += fg[k]
     force[o + 3] += tl[0]
-    force[o + 5] += tl[2]   # the axle torque is balanced by the quasi-static spin
+    if dynamic:
+        force[o + 4] += tl[1]
+    force[o + 5] += tl[2]   # (quasi-static spin) the axle torque is balanced by the spin
     force[base] = vy
     return s_w
 

@@ -151,16 +151,17 @@ SCHEMA = {
 
 def reference(kinds=("study", "vehicle", "track")) -> str:
     """The key reference of study, vehicle and track files (Markdown; docs/keys.md)."""
-    from tcsim.model.parameters import TRACK, VEHICLE
+    from tcsim.model.parameters import TRACK_REFERENCE, VEHICLE
     tables = {"study": ("Study files (studies/)", SCHEMA),
               "vehicle": ("Vehicle files (vehicle_models/)", VEHICLE),
-              "track": ("Track files (track_models/)", TRACK)}
+              "track": ("Track files (track_models/)", TRACK_REFERENCE)}
     head = ["# Keys of study, vehicle and track files", "",
             "Made by `tcsim keys` from the key tables (tcsim/study/schema.py, "
             "tcsim/model/parameters.py); a test keeps this file current. Units are those of "
             "the files. Every file may `extends:` another (relative to itself, or a built-in "
             "file's name): mappings merge key by key. A track of type rigid has no vertical "
-            "and lateral sections; one of type massless has no mass_kg in them.", ""]
+            "and lateral sections; one of type massless has no mass_kg in them, and only it has "
+            "spin.", ""]
     return "\n".join(head) + "\n" + config.markdown(
         {tables[k][0]: tables[k][1] for k in kinds})
 
