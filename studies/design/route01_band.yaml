@@ -2,10 +2,6 @@
 # base of its design studies (the TC's length stays that of the route's 87.33 km/h). What the
 # settings are and why: docs/design.md.
 extends: ../route01.yaml
-# the massless track (docs/results.md, "The massless track"): its comfort criteria hold
-# within 1 % of the paper's track at a third of its cost; DOPRI5's largest step is its setting
-track: flexible_massless.yaml
-simulation: {max_step: 0.004}
 cases:                 # the band 80-95 km/h
   - {speed_kmh: 80}
   - {speed_kmh: 85}

@@ -2,10 +2,6 @@
 # speeds for it, 87.33 km/h (a_lim 0) and 130.21 km/h (a_lim 0.6 m/s^2); the TC's length is
 # that of the higher speed (Route 2's). Criterion: EN 12299's P_CT for standing passengers.
 extends: ../route02.yaml
-# the massless track (docs/results.md, "The massless track"): its comfort criteria hold
-# within 1 % of the paper's track at a third of its cost; DOPRI5's largest step is its setting
-track: flexible_massless.yaml
-simulation: {max_step: 0.004}
 cases:
   - {speed_kmh: 87.33}
   - {speed_kmh: 130.21}
