@@ -17,10 +17,11 @@ import json
 import sys
 from pathlib import Path
 
+from tcsim.study.results import write_csv
+
 from tcsim import timeseries
 from tcsim.model.parameters import load_vehicle
 from tcsim.safety import safety_indicators
-from tcsim.study.results import write_csv
 
 CURVES = (("initial", "initial"), ("parabola", "parabola"), ("best", "optimum"))
 FIELDS = ("route", "curve", "R_m", "speed_kmh", "status", "YQ_max", "YQ_limit", "YQ_wheel",

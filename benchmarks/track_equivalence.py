@@ -22,6 +22,7 @@ masses); the massless track with DOPRI5's largest step at --max-step (the design
 import argparse
 
 import numpy as np
+from tcsim.study.results import write_csv
 from vehicle_routes import ROUTES as DESIGN_ROUTES
 
 from tcsim.geometry import Route, TransitionCurve, parabola, standard_curve, transition_length
@@ -29,7 +30,6 @@ from tcsim.model.parameters import builtin, load_track, load_vehicle
 from tcsim.objectives import COMFORT_FILTERED, criterion_value
 from tcsim.simulate import simulate
 from tcsim.stability import hunting, linear_critical_speed, linear_scan
-from tcsim.study.results import write_csv
 
 TRACKS = ("flexible_discrete", "flexible_massless")
 # (route, R [m], H [m], a_lim [m/s^2], speed [km/h]) of Table 2

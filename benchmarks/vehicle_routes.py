@@ -11,11 +11,12 @@ Prints one row per route, curve and speed, with each curve's ratio to Bloss at t
 
 import argparse
 
+from tcsim.study.results import write_csv
+
 from tcsim.geometry import Route, TransitionCurve, parabola, standard_curve
 from tcsim.model.parameters import builtin
 from tcsim.objectives import COMFORT_FILTERED, criterion_value
 from tcsim.simulate import simulate
-from tcsim.study.results import write_csv
 
 R, H = 1200.0, 0.075
 # (route, TC length [m], the parabola's own length [m], {optimum name: (study, A5, A4, A3)})

@@ -4,7 +4,7 @@ The names below are imported when first used (the simulation brings in Exudyn an
 
     import tcsim
     study = tcsim.load_study("smoke", optimizer={"i_lim": 2})   # a built-in study, changed
-    result = study.run()                                          # nothing written
+    result = tcsim.run(study)                 # nothing written (study.run() is the same)
     result.QF, result.QF_initial, result.coefficients
 """
 
@@ -13,7 +13,8 @@ from importlib import import_module
 __version__ = "0.1.0"
 
 _EXPORTS = {
-    "load_study": "tcsim.study.schema", "Study": "tcsim.study.study",
+    "run": "tcsim.study.runner", "load_study": "tcsim.study.schema",
+    "Study": "tcsim.study.study",
     "MultiStudy": "tcsim.study.study", "StudyResult": "tcsim.study.runner",
     "StudyError": "tcsim.study.errors", "ConfigError": "tcsim.config",
     "ArgumentError": "tcsim.config", "ResultFileError": "tcsim.atomic",

@@ -227,3 +227,54 @@ def criterion_value(name: str, run, route, **options) -> float:
     if name not in NAMED_CRITERIA:
         raise ValueError(f"unknown criterion {name!r}; known: {', '.join(NAMED_CRITERIA)}")
     return float(NAMED_CRITERIA[name](timeseries, route, **options))
+
+
+#: each named criterion's unit
+CRITERION_UNITS = {"QF1": "m/s^3", "QF2": "m/s^3", "ACC": "m/s^2", "PCT_standing": "%",
+                   "PCT_seated": "%"}
+
+
+@dataclass(frozen=True)
+class Criterion:
+    """A study's objective: the named criterion, how its signal is obtained (settings, for
+    QF1, QF2 and ACC), its stretch (beyond_tc; None: the paper's) and, with cases, how the
+    cases' values combine (aggregate: mean or max; relative: each divided by the initial
+    curve's). P_CT takes no options: its signals and interval are the standard's."""
+
+    name: str = "QF1"
+    settings: ObjectiveSettings = ObjectiveSettings()
+    beyond_tc: float | None = None
+    aggregate: str = "mean"
+    relative: bool = False
+
+    def __post_init__(self):
+        if self.name not in NAMED_CRITERIA:
+            raise ValueError(f"unknown criterion {self.name!r}; known: "
+                             f"{', '.join(NAMED_CRITERIA)}")
+
+    @property
+    def takes_options(self) -> bool:
+        """The criterion is a QF (or ACC): settings and beyond_tc apply."""
+        return self.name in CRITERIA
+
+    @property
+    def options(self) -> dict:
+        """Keyword options of :func:`criterion_value` for this criterion."""
+        return {"settings": self.settings, "beyond_tc": self.beyond_tc} if self.takes_options else {}
+
+    @property
+    def posture(self) -> str:
+        """The passengers' posture of P_CT's terms (standing unless PCT_seated)."""
+        return "seated" if self.name == "PCT_seated" else "standing"
+
+    @property
+    def unit(self) -> str:
+        return CRITERION_UNITS[self.name]
+
+    def stretch(self, route) -> tuple:
+        """The QF stretch (P_CT: the paper's, for the figures)."""
+        return qf_stretch(route, self.beyond_tc if self.takes_options else None)
+
+    def value(self, run, route) -> float:
+        """The criterion of a run (a SimulationResult or its time series) on its route."""
+        return criterion_value(self.name, run, route, **self.options)

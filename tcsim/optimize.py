@@ -61,6 +61,26 @@ POWELL_KEYS = {
                         1e-8, 10.0),
 }
 POWELL_OPTIONS = tuple(POWELL_KEYS)
+_POWELL = defaults(POWELL_KEYS)
+
+
+@dataclass(frozen=True)
+class PowellSettings:
+    """scipy Powell's options of one outer iteration (POWELL_KEYS): xtol [parameter units],
+    ftol [-], maxiter and maxfev (None: scipy's), initial_step (the initial directions'
+    length, parameter units)."""
+
+    xtol: float = _POWELL["xtol"]
+    ftol: float = _POWELL["ftol"]
+    maxiter: int | None = _POWELL["maxiter"]
+    maxfev: int | None = _POWELL["maxfev"]
+    initial_step: float = _POWELL["initial_step"]
+
+    def __post_init__(self):
+        validate(self, POWELL_KEYS)
+
+    def to_dict(self) -> dict:
+        return asdict(self)
 
 
 # the keys of PenaltySettings (the study files' optimizer.penalty section)

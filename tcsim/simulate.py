@@ -131,6 +131,9 @@ class SimulationSettings:
         if self.min_step > self.max_step:
             raise ValueError("SimulationSettings.min_step must not exceed max_step")
 
+    def to_dict(self) -> dict:
+        return asdict(self)
+
     @classmethod
     def from_dict(cls, d: dict) -> "SimulationSettings":
         known = {f.name for f in fields(cls)}

@@ -3,7 +3,7 @@ other processes: ``sys.path.insert(0, TESTS); from fakes import FakeSimulation``
 
 FakeSimulation and StepJerk take the arguments of tcsim.simulate.simulate and return a
 result with its time series, its status and ``save``; use_simulator puts one in place of the
-runner's simulation; study_file writes a short study of Route 1's curve."""
+evaluator's simulation; study_file writes a short study of Route 1's curve."""
 
 import json
 import textwrap
@@ -13,7 +13,7 @@ from types import SimpleNamespace
 import numpy as np
 from scipy import signal
 
-from tcsim.study import runner
+from tcsim.study import evaluator
 
 REPO = Path(__file__).resolve().parents[1]
 BASE = REPO / "studies" / "base.yaml"
@@ -54,15 +54,15 @@ class FakeSimulation:
         result = FakeResult(ts)
         if out_dir is not None:
             result.save(out_dir)
-            if settings and settings.get(runner.SOLUTION_SETTING):
+            if settings and settings.get(evaluator.SOLUTION_SETTING):
                 (Path(out_dir) / "solution.txt").write_text("fake")
         return result
 
 
 def use_simulator(monkeypatch, sim):
-    """The runner simulates with ``sim`` and needs no vehicle or track files."""
-    monkeypatch.setattr(runner, "simulate", sim)
-    monkeypatch.setattr(runner, "load_models",
+    """The evaluator simulates with ``sim`` and needs no vehicle or track models."""
+    monkeypatch.setattr(evaluator, "simulate", sim)
+    monkeypatch.setattr(evaluator, "load_models",
                         lambda study: (SimpleNamespace(contact_distance=1.5, semi_wheelbase=3.16),
                                                   None))
     return sim
@@ -100,3 +100,9 @@ class StepJerk:
         if out_dir is not None:
             result.save(out_dir)
         return result
+
+
+def run_study(study, **options):
+    """tcsim.run of a single-route study into its own output folder; best.json's content."""
+    from tcsim.study import runner
+    return runner.run(study, study.output, **options).best

@@ -12,10 +12,10 @@ import pytest
 from fakes import FakeSimulation, study_file, use_simulator
 
 import tcsim
+from tcsim.atomic import ResultFileError
 from tcsim.config import ArgumentError
 from tcsim.study.cli import main
 from tcsim.study.errors import StudyError
-from tcsim.study.results import ResultFileError
 from tcsim.study.schema import load_study
 
 CASES = "cases: [{speed_kmh: 80}, {speed_kmh: 90}]\n"
@@ -230,7 +230,7 @@ def test_run_with_a_wrong_argument_names_it_before_anything_runs(tmp_path, kwarg
                                                                   monkeypatch):
     study = load_study(study_file(tmp_path))
     use_simulator(monkeypatch, FakeSimulation())
-    with pytest.raises(ArgumentError, match=f"Study.run: {argument}: expected"):
+    with pytest.raises(ArgumentError, match=f"tcsim.run: {argument}: expected"):
         study.run(**kwargs)
     assert not (tmp_path / "out").exists()
 

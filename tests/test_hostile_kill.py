@@ -35,7 +35,7 @@ import os, signal, sys, time
 from types import SimpleNamespace
 sys.path.insert(0, {tests!r})
 from fakes import FakeSimulation
-from tcsim.study import runner
+from tcsim.study import evaluator, runner
 from tcsim.study.cli import main
 fake = FakeSimulation()
 def slow(*args, **kwargs):
@@ -47,8 +47,8 @@ def slow(*args, **kwargs):
         os.kill(os.getpid(), signal.SIGKILL)  # a worker killed (out of memory)
     return fake(*args, **kwargs)
 MAIN = os.getpid()
-runner.simulate = slow
-runner.load_models = lambda study: (SimpleNamespace(contact_distance=1.5, semi_wheelbase=3.16),
+evaluator.simulate = slow
+evaluator.load_models = lambda study: (SimpleNamespace(contact_distance=1.5, semi_wheelbase=3.16),
                                     None)
 runner.plots.figures = lambda *args: {{}}
 sys.exit(main({argv!r}))

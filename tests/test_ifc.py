@@ -402,7 +402,7 @@ def test_cli_export_from_a_result_folder(tmp_path, capsys):
     """A result folder: its resolved.yaml and best.json (as the runner writes them)."""
     from tcsim import load_study
     from tcsim.study.cli import main
-    from tcsim.study.results import coefficients_json
+    from tcsim.study.folder import coefficients_json
     study = load_study("smoke", output=tmp_path / "result")
     folder = tmp_path / "result"
     folder.mkdir()
@@ -555,7 +555,7 @@ def test_done_when_a_result_folder_exports_and_its_file_drives_a_study(tmp_path,
     from tcsim import load_study
     from tcsim.study import runner
     from tcsim.study.cli import main
-    from tcsim.study.results import curve_of, read_json
+    from tcsim.study.folder import curve_of, read_json
     monkeypatch.setattr(runner.plots, "figures", lambda *args: {})
     use_simulator(monkeypatch, FakeSimulation())
     monkeypatch.chdir(tmp_path)

@@ -85,7 +85,7 @@ def test_the_walk_reads_tcsim():
     edges = graph()
     # known arrows of each kind: module level, function level, and a name from a package
     assert "tcsim.geometry" in edges["tcsim.study.study"]
-    assert "tcsim.simulate" in edges["tcsim.study.runner"]  # inside a function
+    assert "tcsim.simulate" in edges["tcsim.study.evaluator"]  # inside a function
     assert "tcsim.study.cluster" in edges["tcsim.study.runner"]  # from tcsim.study import cluster
     assert sum(map(len, edges.values())) > 100
 

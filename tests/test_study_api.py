@@ -104,7 +104,7 @@ def test_tcsim_study_has_no_import_circle():
 
     for module in graph:
         visit(module, ())
-    assert "tcsim.study.results" in graph["tcsim.study.plots"]  # the checks above ran
+    assert "tcsim.study.folder" in graph["tcsim.study.plots"]  # the checks above ran
 
 
 def test_top_level_exports():
@@ -116,7 +116,7 @@ def test_top_level_exports():
 def test_a_moved_result_folder_still_reports_and_names_its_models(tmp_path, fake):
     from tcsim.model.parameters import load_track, load_vehicle
     from tcsim.study.cli import main
-    from tcsim.study.results import model_file
+    from tcsim.study.folder import model_file
     first = tmp_path / "first"
     tcsim.load_study("smoke", optimizer={"i_lim": 2}).run(out_dir=first)
     moved = tmp_path / "elsewhere" / "moved"

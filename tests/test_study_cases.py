@@ -9,9 +9,8 @@ import textwrap
 
 import numpy as np
 import pytest
-from fakes import FakeSimulation, study_file, use_simulator
+from fakes import FakeSimulation, run_study, study_file, use_simulator
 
-from tcsim.study import runner
 from tcsim.study.cases import aggregate
 from tcsim.study.cli import main
 from tcsim.study.schema import StudyError, load_study
@@ -40,7 +39,7 @@ def test_aggregates_are_the_weighted_mean_and_the_maximum():
 
 
 def test_each_evaluation_is_the_aggregate_of_its_cases(tmp_path, fake):
-    best = runner.run_study(load_study(case_study(tmp_path)), progress=lambda line: None)
+    best = run_study(load_study(case_study(tmp_path)), progress=lambda line: None)
     out = tmp_path / "out"
     journal = records(out / "evaluations.jsonl")
     cases = records(out / "cases.jsonl")
@@ -83,14 +82,14 @@ def test_an_interrupted_evaluation_resumes_case_by_case(tmp_path, monkeypatch):
     sim.stop_at = 5
     path = case_study(tmp_path)
     with pytest.raises(KeyboardInterrupt):
-        runner.run_study(load_study(path), progress=lambda line: None)
+        run_study(load_study(path), progress=lambda line: None)
     out = tmp_path / "out"
     assert len(records(out / "cases.jsonl")) == 1
     assert not (out / "best.json").exists()
     first = records(out / "cases.jsonl")[0]
 
     resumed = use_simulator(monkeypatch, FakeSimulation())
-    best = runner.run_study(load_study(path), progress=lambda line: None)
+    best = run_study(load_study(path), progress=lambda line: None)
     # the finished case is not simulated again: its line is the one kept
     cases = records(out / "cases.jsonl")
     assert cases[0] == first
@@ -104,14 +103,14 @@ def test_an_interrupted_evaluation_resumes_case_by_case(tmp_path, monkeypatch):
 
     use_simulator(monkeypatch, FakeSimulation())
     (tmp_path / "again").mkdir()
-    reference = runner.run_study(load_study(case_study(tmp_path / "again")),
+    reference = run_study(load_study(case_study(tmp_path / "again")),
                                  progress=lambda line: None)
     assert best["QF"] == reference["QF"] and best["coefficients"] == reference["coefficients"]
 
 
 def test_relative_max_is_1_for_the_initial_curve_and_below_where_every_case_improves(
         tmp_path, fake):
-    best = runner.run_study(load_study(case_study(
+    best = run_study(load_study(case_study(
         tmp_path, objective="objective: {aggregate: max, relative: true}\n")),
         progress=lambda line: None)
     assert best["QF_initial"] == 1.0
@@ -123,11 +122,11 @@ def test_relative_max_is_1_for_the_initial_curve_and_below_where_every_case_impr
                     reason="the stand-in simulation reaches worker processes by fork")
 def test_cases_side_by_side_in_worker_processes_give_the_same_numbers(tmp_path, monkeypatch):
     use_simulator(monkeypatch, FakeSimulation())
-    serial = runner.run_study(load_study(case_study(tmp_path, i_lim=3)),
+    serial = run_study(load_study(case_study(tmp_path, i_lim=3)),
                               progress=lambda line: None)
     parallel_dir = tmp_path / "parallel"
     parallel_dir.mkdir()
-    parallel = runner.run_study(load_study(case_study(parallel_dir, i_lim=3)),
+    parallel = run_study(load_study(case_study(parallel_dir, i_lim=3)),
                                 progress=lambda line: None, workers=2)
     for key in ("QF", "QF_initial", "QF_parabola", "coefficients", "QF_cases"):
         assert parallel[key] == serial[key], key
@@ -217,13 +216,13 @@ def test_a_case_by_a_lim_runs_at_the_formula_speed_with_its_own_files(tmp_path):
 
 def test_a_moved_result_folder_holds_the_cases_own_files(tmp_path, fake):
     from tcsim.model.parameters import load_track, load_vehicle
-    from tcsim.study.results import model_file
+    from tcsim.study.folder import model_file
     path = case_study(tmp_path, i_lim=2, cases="""
         cases:
           - {speed_kmh: 80}
           - {name: wet, speed_kmh: 87.33, vehicle: variants/friction_0.2, track: rigid}
         """)
-    runner.run_study(load_study(path), progress=lambda line: None)
+    run_study(load_study(path), progress=lambda line: None)
     moved = tmp_path / "elsewhere" / "moved"
     moved.parent.mkdir()
     (tmp_path / "out").rename(moved)
@@ -258,7 +257,7 @@ def test_report_of_design_studies_writes_design_csv_from_their_bands(tmp_path, f
     folder = tmp_path / "design"
     study = load_study(case_study(tmp_path, objective="objective: {aggregate: max, "
                                   "relative: true}\n"), output=folder / "cases")
-    runner.run_study(study, progress=lambda line: None)
+    run_study(study, progress=lambda line: None)
     assert main(["report", str(folder)]) == 0
     [row] = list(csv.DictReader(open(folder / "design.csv")))
     assert row["study"] == "cases" and row["aggregate"] == "relative max"

@@ -10,8 +10,9 @@ from pathlib import Path
 from types import SimpleNamespace
 
 import pytest
+from fakes import run_study
 
-from tcsim.study import runner
+from tcsim.study import evaluator
 from tcsim.study.cli import main
 from tcsim.study.schema import StudyError, load_study
 
@@ -35,7 +36,7 @@ def two_routes(folder: Path, extends: Path = SMOKE, extra: str = "") -> Path:
 
 
 def logged(function, log: Path, die_at: int | None = None):
-    """``function`` (runner.simulate or a stand-in) that appends "pid out_dir" to ``log`` on
+    """``function`` (evaluator.simulate or a stand-in) that appends "pid out_dir" to ``log`` on
     every call; the call number ``die_at`` kills its worker process once, before simulating.
     A closure, so cloudpickle sends it by value to the workers."""
     def simulate(route, vehicle, track, speed, settings=None, out_dir=None):
@@ -92,7 +93,7 @@ def check_client_wrote_everything(multi: Path, calls: list, names=("a", "b")):
 @pytest.mark.slow
 def test_two_route_smoke_study_on_a_local_cluster(tmp_path, cluster, monkeypatch):
     log = tmp_path / "calls.log"
-    monkeypatch.setattr(runner, "simulate", logged(runner.simulate, log))
+    monkeypatch.setattr(evaluator, "simulate", logged(evaluator.simulate, log))
     study = two_routes(tmp_path)
     assert main(["run", str(study), "--scheduler", cluster.scheduler_address]) == 0
     multi = tmp_path / "multi"
@@ -120,16 +121,16 @@ def test_a_killed_worker_costs_nothing(tmp_path, cluster, monkeypatch):
     import cloudpickle
     import fakes as stand_in  # the tests' stand-in simulation
 
-    monkeypatch.setattr(runner, "load_models",
+    monkeypatch.setattr(evaluator, "load_models",
                         lambda study: (SimpleNamespace(contact_distance=1.5, semi_wheelbase=3.16), None))
     base = stand_in.study_file(tmp_path)  # the runner tests' short route (i_lim: two_routes')
-    monkeypatch.setattr(runner, "simulate", stand_in.FakeSimulation())
+    monkeypatch.setattr(evaluator, "simulate", stand_in.FakeSimulation())
     (tmp_path / "serial").mkdir()
-    serial = {s.name: runner.run_study(s, progress=lambda line: None)
+    serial = {s.name: run_study(s, progress=lambda line: None)
               for s in load_study(two_routes(tmp_path / "serial", base)).studies}
 
     log = tmp_path / "calls.log"
-    monkeypatch.setattr(runner, "simulate", logged(stand_in.FakeSimulation(), log, die_at=6))
+    monkeypatch.setattr(evaluator, "simulate", logged(stand_in.FakeSimulation(), log, die_at=6))
     cloudpickle.register_pickle_by_value(stand_in)
     try:
         assert main(["run", str(two_routes(tmp_path, base)), "--scheduler",
@@ -174,7 +175,7 @@ def test_scheduler_without_dask_says_how_to_install(tmp_path, monkeypatch, capsy
 @pytest.mark.slow
 def test_the_cases_of_one_route_run_side_by_side_on_the_cluster(tmp_path, cluster, monkeypatch):
     log = tmp_path / "calls.log"
-    monkeypatch.setattr(runner, "simulate", logged(runner.simulate, log))
+    monkeypatch.setattr(evaluator, "simulate", logged(evaluator.simulate, log))
     path = tmp_path / "cases.yaml"
     path.write_text(textwrap.dedent(f"""
         extends: {SMOKE}

@@ -5,12 +5,11 @@ import csv
 import json
 
 import pytest
-from fakes import StepJerk, study_file, use_simulator
+from fakes import StepJerk, run_study, study_file, use_simulator
 
 from tcsim.geometry import FAMILIES, FamilyCurve, TransitionCurve, standard_curve
-from tcsim.study import runner
 from tcsim.study.cli import main
-from tcsim.study.results import curve_of
+from tcsim.study.folder import curve_of, named_curve
 from tcsim.study.schema import load_study
 
 MULTIPLIER = {"clothoid": 1.0, "cosine": 1.5707963267948966, "sine": 2.0, "helmert": 2.0,
@@ -55,7 +54,7 @@ def test_simulate_a_family(tmp_path, step, capsys):
 def test_bloss_by_name_is_the_standard_curve(tmp_path, step):
     # Route 1's set-up: the Bloss family at its length is the paper's initial curve (4.1)
     study = load_study(study_file(tmp_path, extra="route: {l0: null}\n"))
-    bloss = runner.named_curve(study, "bloss")
+    bloss = named_curve(study, "bloss")
     assert bloss.l0 == pytest.approx(study.initial.l0, rel=1e-12)
     assert study.initial == standard_curve(5, 1200.0, 0.075, study.l0)
 
@@ -70,7 +69,7 @@ def test_a_family_as_initial_curve(tmp_path, monkeypatch):
     # the optimizer keeps the polynomials: it starts from the degree-7 one nearest the cosine
     assert isinstance(study.start, TransitionCurve) and study.start.degree == 7
     assert abs(study.start.g(0.0, 1)) < 1e-12 and abs(study.start.g(1.0, 1)) < 1e-12
-    best = runner.run_study(study, progress=lambda line: None)
+    best = run_study(study, progress=lambda line: None)
     out = tmp_path / "out"
     initial = json.loads((out / "runs" / "initial" / "run.json").read_text())
     assert initial["family"] == "cosine"                 # the reference run is the family
@@ -132,7 +131,7 @@ def test_band_curves_run_across_the_band(tmp_path, monkeypatch):
     cases = "cases: [{speed_kmh: 80}, {speed_kmh: 100}]\nband_curves: [viennese, helmert]\n"
     folder = tmp_path / "design"
     study = load_study(study_file(tmp_path, i_lim=2, extra=cases), output=folder / "short")
-    best = runner.run_study(study, progress=lambda line: None)
+    best = run_study(study, progress=lambda line: None)
     assert best["admissible"]
     rows = list(csv.DictReader(open(folder / "short" / "band.csv")))
     assert {r["curve"] for r in rows} == {"initial", "parabola", "best", "viennese", "helmert"}

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 
 from tcsim.optimize import PenaltySettings, minimize_with_penalty
-from tcsim.study.journal import FILENAME, Journal, JournalMismatch, read_records
+from tcsim.study.folder import JOURNAL as FILENAME
+from tcsim.study.journal import Journal, JournalMismatch, read_records
 
 POWELL = {"xtol": 1e-4, "ftol": 1e-4, "initial_step": 0.5}
 SETTINGS = PenaltySettings(outer_iterations=10)
@@ -36,7 +37,7 @@ class Simulation:
 
 def run(folder, sim, i_lim=1000):
     return minimize_with_penalty(sim, [0.0, 0.0], constraint, settings=SETTINGS, i_lim=i_lim,
-                                 powell=POWELL, journal=Journal(folder, "fp"))
+                                 powell=POWELL, journal=Journal(folder / FILENAME, "fp"))
 
 
 def test_interrupted_run_continues_and_a_finished_one_does_no_new_evaluation(tmp_path):
@@ -76,25 +77,25 @@ def test_budget_reached_rerun_is_free_and_raising_the_budget_continues(tmp_path)
 
 
 def test_a_partial_last_line_from_a_kill_is_dropped(tmp_path):
-    journal = Journal(tmp_path, "fp")
+    journal = Journal(tmp_path / FILENAME, "fp")
     full = {"status": "ok", "violation": 0.0, "simulated": True, "phi": 1.0}
     journal.append({"i": 1, "params": [0.1, 0.2], "QF": 1.0, **full})
     with open(tmp_path / FILENAME, "a") as fh:
         fh.write('{"i": 2, "params": [0.3')  # killed while writing
-    records = Journal(tmp_path, "fp").records()
+    records = Journal(tmp_path / FILENAME, "fp").records()
     assert [r["i"] for r in records] == [1]
-    Journal(tmp_path, "fp").append({"i": 2, "params": [0.3, 0.4], "QF": 2.0, **full})
+    Journal(tmp_path / FILENAME, "fp").append({"i": 2, "params": [0.3, 0.4], "QF": 2.0, **full})
     lines = (tmp_path / FILENAME).read_text().splitlines()
     assert [json.loads(line)["i"] for line in lines] == [1, 2]
 
 
 def test_floats_come_back_exactly(tmp_path):
     x = [0.1 + 0.2, -1.0 / 3.0, np.float64(2.0) ** 0.5]
-    Journal(tmp_path, "fp").append({"params": x})
+    Journal(tmp_path / FILENAME, "fp").append({"params": x})
     assert read_records(tmp_path / FILENAME)[0]["params"] == [float(v) for v in x]
 
 
 def test_journal_of_another_study_is_refused(tmp_path):
-    Journal(tmp_path, "one").append({"params": [1.0]})
+    Journal(tmp_path / FILENAME, "one").append({"params": [1.0]})
     with pytest.raises(JournalMismatch, match="other settings"):
-        Journal(tmp_path, "two").records()
+        Journal(tmp_path / FILENAME, "two").records()

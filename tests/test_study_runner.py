@@ -8,9 +8,9 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from fakes import REPO, study_file
+from fakes import REPO, run_study, study_file
 
-from tcsim.study import runner
+from tcsim.study import evaluator
 from tcsim.study.cli import main
 from tcsim.study.report import penalty_peaks
 from tcsim.study.schema import load_study
@@ -18,7 +18,7 @@ from tcsim.study.schema import load_study
 
 def test_run_writes_every_result_and_a_rerun_simulates_nothing(tmp_path, fake):
     study = load_study(study_file(tmp_path))
-    best = runner.run_study(study, progress=lambda line: None)
+    best = run_study(study, progress=lambda line: None)
     out = tmp_path / "out"
     for name in ("resolved.yaml", "evaluations.jsonl", "best.json", "runs/initial/timeseries.csv",
                  "runs/parabola/run.json", "runs/best/solution.txt", "runs/initial/solution.txt"):
@@ -46,14 +46,14 @@ def test_run_writes_every_result_and_a_rerun_simulates_nothing(tmp_path, fake):
     assert fake.calls == 2 + (saved["evaluations"] - 1) + 1
 
     calls = fake.calls
-    again = runner.run_study(load_study(study_file(tmp_path)), progress=lambda line: None)
+    again = run_study(load_study(study_file(tmp_path)), progress=lambda line: None)
     assert fake.calls == calls and again["new_evaluations"] == 0
     assert again["QF"] == saved["QF"]
 
 
 def test_progress_line_per_evaluation(tmp_path, fake):
     lines = []
-    runner.run_study(load_study(study_file(tmp_path, i_lim=3)), progress=lines.append)
+    run_study(load_study(study_file(tmp_path, i_lim=3)), progress=lines.append)
     evals = [line for line in lines if " eval " in line]
     assert len(evals) >= 3
     assert "sim   1/3" in evals[0] and "QF1" in evals[0] and "best" in evals[0] and "left ~" in evals[0]
@@ -124,7 +124,7 @@ def test_smoke_study_end_to_end(tmp_path):
     assert best["evaluations"] <= 4 and best["QF"] <= best["QF_initial"]
     assert best["QF_initial"] > 0 and best["QF_parabola"] > 0
     assert (out / "figures" / "qf_evaluations.png").exists()
-    again = runner.run_study(load_study(REPO / "studies" / "smoke.yaml", output=out),
+    again = run_study(load_study(REPO / "studies" / "smoke.yaml", output=out),
                              progress=lambda line: None)
     assert again["new_evaluations"] == 0
     # the viewer's rebuilt system matches the solution file of the optimum run
@@ -142,15 +142,16 @@ import sys, time
 from types import SimpleNamespace
 sys.path.insert(0, {tests!r})
 from fakes import FakeSimulation
-from tcsim.study import runner
+from fakes import run_study
+from tcsim.study import evaluator
 from tcsim.study.schema import load_study
 fake = FakeSimulation()
 def slow(*args, **kwargs):
     time.sleep(0.2)
     return fake(*args, **kwargs)
-runner.simulate = slow
-runner.load_models = lambda study: (SimpleNamespace(contact_distance=1.5, semi_wheelbase=3.16), None)
-runner.run_study(load_study({study!r}), progress=lambda line: None)
+evaluator.simulate = slow
+evaluator.load_models = lambda study: (SimpleNamespace(contact_distance=1.5, semi_wheelbase=3.16), None)
+run_study(load_study({study!r}), progress=lambda line: None)
 """
 
 
@@ -163,7 +164,7 @@ def test_a_killed_run_resumes_where_it_stopped(tmp_path, fake):
 
     for folder in ("ref", "run"):
         (tmp_path / folder).mkdir()
-    reference = runner.run_study(load_study(study_file(tmp_path / "ref", i_lim=20)),
+    reference = run_study(load_study(study_file(tmp_path / "ref", i_lim=20)),
                                  progress=lambda line: None)
     path = study_file(tmp_path / "run", i_lim=20)
     journal = tmp_path / "run" / "out" / "evaluations.jsonl"
@@ -179,7 +180,7 @@ def test_a_killed_run_resumes_where_it_stopped(tmp_path, fake):
     proc.wait()
     done = sum(json.loads(line)["simulated"] for line in journal.read_text().splitlines())
     assert 4 <= done < reference["evaluations"]
-    resumed = runner.run_study(load_study(path), progress=lambda line: None)
+    resumed = run_study(load_study(path), progress=lambda line: None)
     assert resumed["new_evaluations"] == reference["evaluations"] - done
     assert resumed["evaluations"] == reference["evaluations"]
     assert resumed["coefficients"] == reference["coefficients"] and resumed["QF"] == reference["QF"]
@@ -190,7 +191,7 @@ def test_workers_on_a_single_route_of_one_case_are_ignored_with_a_warning(tmp_pa
     def no_pool(workers):
         raise AssertionError("a worker pool for one simulation at a time")
 
-    monkeypatch.setattr(runner, "ProcessSimulation", no_pool)
+    monkeypatch.setattr(evaluator, "ProcessSimulation", no_pool)
     assert main(["run", str(study_file(tmp_path, i_lim=2)), "--workers", "2"]) == 0
     assert "--workers 2 is ignored" in capsys.readouterr().err
     assert fake.calls > 0 and (tmp_path / "out" / "best.json").exists()

@@ -7,7 +7,7 @@ from importlib import import_module
 
 _EXPORTS = {"MultiStudy": "tcsim.study.study", "Study": "tcsim.study.study",
             "StudyError": "tcsim.study.errors", "StudyResult": "tcsim.study.runner",
-            "load_study": "tcsim.study.schema"}
+            "load_study": "tcsim.study.schema", "run": "tcsim.study.runner"}
 __all__ = list(_EXPORTS)
 
 

@@ -24,6 +24,7 @@ import numpy as np
 
 from tcsim import builtin, geometry
 from tcsim.config import NAME_CHARACTERS, Key, brief, check, name_problem, range_text
+from tcsim.study.folder import RUN
 from tcsim.units import kmh, ms
 
 AGGREGATES = ("mean", "max")
@@ -110,8 +111,8 @@ def parse_cases(items, route: dict, files: dict, where, problems) -> list:
             problems.append((file, f"{key}.name", f"two cases named {name!r} (names that differ "
                              "only in upper and lower case count as one): give each a name"))
             continue
-        if name == "run.json":
-            problems.append((file, f"{key}.name", "run.json is the file beside the cases' "
+        if name == RUN:
+            problems.append((file, f"{key}.name", f"{RUN} is the file beside the cases' "
                              "folders: give the case another name"))
             continue
         same = next((other.name for other in cases if (other.speed, other.vehicle_path,

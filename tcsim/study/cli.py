@@ -47,16 +47,16 @@ def cmd_validate(args) -> int:
         r = s.route_data
         print(f"{s.name}: degree {r['degree']}, R = {r['R']:g} m, H = {1000 * r['cant']:g} mm, "
               f"a_lim = {r['a_lim']:g} m/s^2, v = {r['speed_kmh']:.2f} km/h, l0 = {s.l0:.2f} m, "
-              f"{s.criterion}, IDZ={s.idz}, i_lim = {s.data['optimizer']['i_lim']} -> {s.output}")
+              f"{s.criterion}, IDZ={s.idz}, i_lim = {s.optimizer.i_lim} -> {s.output}")
         if r["ifc"]:
             curve = r["initial_curve"]
             print(f"  route from {r['ifc']}: transition {r['transition']}"
                   + (f" of alignment {r['alignment']!r}" if r["alignment"] else "")
                   + (f", the {curve} family" if isinstance(curve, str) else ", a polynomial"))
         if s.cases:
-            o = s.data["objective"]
-            print(f"  {len(s.cases)} cases, {'relative ' if o['relative'] else ''}"
-                  f"{o['aggregate']}: " + ", ".join(
+            o = s.objective
+            print(f"  {len(s.cases)} cases, {'relative ' if o.relative else ''}"
+                  f"{o.aggregate}: " + ", ".join(
                       f"{c.name} {c.speed_kmh:.2f} km/h" + (f" x{c.weight:g}" if c.weight != 1 else "")
                       + ("" if c.vehicle_path == s.vehicle_path else f" vehicle {c.vehicle_path.name}")
                       + ("" if c.track_path == s.track_path else f" track {c.track_path.name}")
@@ -94,8 +94,9 @@ def _logging(quiet: bool, verbose: bool):
 
 
 def cmd_run(args) -> int:
+    from tcsim.study.folder import ResultFolder
     from tcsim.study.processes import stop_on_interrupt
-    from tcsim.study.runner import run_multi, run_study
+    from tcsim.study.runner import run
     from tcsim.study.study import MultiStudy
     study = _load(args.study, args.out)
     if args.scheduler and not isinstance(study, MultiStudy) and not study.cases:
@@ -109,25 +110,25 @@ def cmd_run(args) -> int:
         if scheduler and scheduler != "local" and args.workers > 1:
             print(f"warning: --workers {args.workers} is ignored: the cluster at {scheduler} "
                   "has its own workers", file=sys.stderr)
-        run_multi(study, args.max_evals, args.workers, progress=_print, scheduler=scheduler)
-        print(f"report: {study.output / 'report.md'}")
+        run(study, study.output, args.workers, scheduler, _print, args.max_evals)
+        print(f"report: {ResultFolder(study.output).report_md}")
     else:
         if args.workers > 1 and len(study.cases) < 2:
             print(f"warning: --workers {args.workers} is ignored: a single route of one case "
                   "asks for one simulation at a time", file=sys.stderr)
-        best = run_study(study, args.max_evals, progress=_print, workers=args.workers,
-                         scheduler=args.scheduler)
+        best = run(study, study.output, args.workers, args.scheduler, _print,
+                   args.max_evals).best
         print(_result_line(best, study.output))
     return 0
 
 
 def _result_line(best: dict, folder) -> str:
     """The one line a study's run prints (also with -q)."""
-    from tcsim.study.plots import QF_UNITS
+    from tcsim.objectives import CRITERION_UNITS
     if not best.get("admissible", True):
         return f"{best['name']}: {best['message']}; {folder}"
     return (f"{best['name']}: {best['criterion']} {best['QF']:.6g} "
-            f"{QF_UNITS.get(best['criterion'], '')} (initial {best['QF_initial']:.6g}, parabola "
+            f"{CRITERION_UNITS.get(best['criterion'], '')} (initial {best['QF_initial']:.6g}, parabola "
             f"{best['QF_parabola']:.6g}), {best['evaluations']} simulations, "
             f"{best['stop_reason']}; {folder}")
 
@@ -144,7 +145,7 @@ def _single_route(args, out=None):
 
 
 def cmd_simulate(args) -> int:
-    from tcsim.study.runner import simulate_curve
+    from tcsim.study.evaluator import simulate_curve
     study = _single_route(args)
     if study is None:
         return EXIT_BAD_INPUT
@@ -157,7 +158,7 @@ def cmd_simulate(args) -> int:
 def cmd_stability(args) -> int:
     from tcsim.model.parameters import load_track, load_vehicle
     from tcsim.stability import Arc, write_results
-    from tcsim.study.runner import check_folder
+    from tcsim.study.folder import check_folder
     speeds = _merged(args.speed, "--speed", key=lambda v: round(v, 6))
     if _too_large(args, "--speed values", len(speeds), LIMITS["--speed"]):
         return EXIT_BAD_INPUT
@@ -180,7 +181,6 @@ def cmd_stability(args) -> int:
 
 
 def cmd_compare(args) -> int:
-    from tcsim.simulate import SimulationSettings
     from tcsim.study.compare import COLUMNS, SPEED_COLUMNS, compare, format_rows, parse_curve
     from tcsim.study.study import MultiStudy
     specs = _merged(args.curve or ["initial"], "--curve")
@@ -198,7 +198,7 @@ def cmd_compare(args) -> int:
         if isinstance(study, MultiStudy):
             print(f"{path}: compare takes single-route studies", file=sys.stderr)
             return EXIT_BAD_INPUT
-        nyquist = 0.5 / SimulationSettings.from_dict(study.data["simulation"]).sampling_period
+        nyquist = 0.5 / study.simulation.sampling_period
         if not args.lowpass_hz < nyquist:
             print(f"{path}: --lowpass-hz {args.lowpass_hz:g} is not below the time series' "
                   f"Nyquist frequency {nyquist:g} Hz", file=sys.stderr)
@@ -232,10 +232,9 @@ def cmd_noise(args) -> int:
     study = _single_route(args, args.out)
     if study is None:
         return EXIT_BAD_INPUT
-    from tcsim.study.noise import FOLDER
-    from tcsim.study.runner import check_folder
+    from tcsim.study.folder import ResultFolder, check_folder
     check_folder(Path(study.output))
-    check_folder(Path(study.output) / FOLDER)
+    check_folder(ResultFolder(study.output).noise)
     try:  # every mistake before the first simulation
         _, curve = parse_curve(args.curve, study)
         direction(study, geometry.free_parameters(curve, study.idz), args.direction)
@@ -259,6 +258,7 @@ def cmd_export(args) -> int:
     from tcsim.ifc import IfcError, require_ifcopenshell, writer
     from tcsim.model.parameters import load_vehicle
     from tcsim.study.compare import parse_curve
+    from tcsim.study.folder import ResultFolder
     from tcsim.study.study import MultiStudy
     require_ifcopenshell()
     target = Path(args.ifc)
@@ -268,10 +268,11 @@ def cmd_export(args) -> int:
         raise IfcError(f"--ifc {args.ifc}: no folder {str(target.parent)!r} to write it in")
     source = Path(args.source)
     if source.is_dir():
-        if not (source / "resolved.yaml").is_file():
-            raise IfcError(f"{source}: not a result folder (no resolved.yaml): give a result "
+        resolved = ResultFolder(source).resolved
+        if not resolved.is_file():
+            raise IfcError(f"{source}: not a result folder (no {resolved.name}): give a result "
                            "folder or a study file")
-        study = _load(source / "resolved.yaml", source)
+        study = _load(resolved, source)
     else:
         study = _load(args.source)
     if isinstance(study, MultiStudy):
@@ -376,7 +377,7 @@ def _scheduler(text: str) -> str:
 
 def parser() -> argparse.ArgumentParser:
     import tcsim
-    from tcsim.study.results import NAMED_CURVES
+    from tcsim.study.folder import NAMED_CURVES
     p = argparse.ArgumentParser(
         prog="tcsim",
         description="Optimize railway transition curves with a vehicle-track simulation. A "
@@ -576,12 +577,12 @@ def main(argv=None) -> int:
 
     from concurrent.futures.process import BrokenProcessPool
 
+    from tcsim.atomic import ResultFileError
     from tcsim.config import ConfigError  # StudyError too
     from tcsim.ifc import IfcError
     from tcsim.study.cluster import ClusterError
     from tcsim.study.journal import JournalError
     from tcsim.study.lock import FolderLocked
-    from tcsim.study.results import ResultFileError
     try:
         return args.func(args)
     except ConfigError as exc:

@@ -25,10 +25,11 @@ import re
 from pathlib import Path
 
 from tcsim import geometry, timeseries
+from tcsim.csvfile import write_csv
 from tcsim.objectives import MEASURES, quality_function
 from tcsim.study.criteria import SPEED_COLUMNS, speed_rows
-from tcsim.study.results import NAMED_CURVES, write_csv
-from tcsim.study.runner import StudyRun, named_curve
+from tcsim.study.evaluator import Evaluator
+from tcsim.study.folder import NAMED_CURVES, named_curve
 from tcsim.study.study import Study
 from tcsim.units import ms
 
@@ -114,18 +115,18 @@ def compare_run(study: Study, spec: str, lowpass_hz: float, progress=None,
     keep_runs/<study>/<curve>/ (and reused from there) if ``keep_runs`` is given, else only in
     memory."""
     label, curve = parse_curve(spec, study)
-    runner = StudyRun(study, None, progress)
     folder = Path(keep_runs) / study.name / label if keep_runs is not None else None
-    info = runner.reference_run(label, curve, folder=folder)
+    with Evaluator(study, progress=progress) as evaluator:
+        info = evaluator.reference_run(label, curve, folder=folder)
     row = {"study": study.name, "curve": label, "l0": curve.l0, "status": info["status"],
            "wall_time": info["wall_time"]}
     if info["status"] != "ok":
         return row
-    ts = runner.runs[label][1]
+    ts = evaluator.runs[label][1]
     if ts is None:  # a run reused from its folder
         ts = timeseries.read(folder / timeseries.FILENAME)
-    route = study.route(curve, runner.s0)
-    own = study.objective_settings()  # the study's differentiation and filter, each measure
+    route = study.route(curve, evaluator.s0)
+    own = study.objective.settings  # the study's differentiation and filter, each measure
     for measure in MEASURES:
         settings = dataclasses.replace(own, measure=measure)
         for criterion in ("QF1", "QF2"):
@@ -146,14 +147,10 @@ def compare(studies: list, specs: list, lowpass_hz: float = 10.0, out=None, prog
     if speeds:
         rows = []
         for study in studies:
-            run = StudyRun(study, None, progress, workers=workers)
-            try:
+            with Evaluator(study, workers, progress=progress) as evaluator:
                 curves = dict(parse_curve(spec, study) for spec in specs)
-                rows += speed_rows(run, curves, [ms(v) for v in speeds], Path(keep_runs) / study.name
-                                   if keep_runs is not None else None)
-            finally:
-                if run.pool is not None:
-                    run.pool.close()
+                rows += speed_rows(evaluator, curves, [ms(v) for v in speeds],
+                                   Path(keep_runs) / study.name if keep_runs is not None else None)
     else:
         rows = [compare_run(study, spec, lowpass_hz, progress, keep_runs) for study in studies
                 for spec in specs]

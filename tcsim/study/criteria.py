@@ -35,8 +35,7 @@ def criteria_row(study, ts: dict, route) -> dict:
             missing.append(f"{column}: {exc}")
             return None
 
-    row["criterion"] = value("criterion", lambda: criterion_value(
-        study.criterion, ts, route, **study.criterion_options()))
+    row["criterion"] = value("criterion", lambda: study.objective.value(ts, route))
     for name in ("QF1", "QF2"):
         row[name] = value(name, lambda: criterion_value(name, ts, route))
         row[f"{name}_filtered"] = value(f"{name}_filtered", lambda: criterion_value(
@@ -44,9 +43,9 @@ def criteria_row(study, ts: dict, route) -> dict:
     for posture in comfort.POSTURES:
         row[f"PCT_{posture}"] = value(f"PCT_{posture}", lambda: criterion_value(
             f"PCT_{posture}", ts, route))
-    posture = "seated" if study.criterion == "PCT_seated" else "standing"
     row["PCT_lateral"], row["PCT_roll"] = value(
-        "PCT terms", lambda: comfort.pct_peaks(ts, route).terms(posture)) or (None, None)
+        "PCT terms", lambda: comfort.pct_peaks(ts, route).terms(study.objective.posture)
+    ) or (None, None)
     if missing:
         row["reason"] = "; ".join(missing)
     return row
@@ -54,7 +53,7 @@ def criteria_row(study, ts: dict, route) -> dict:
 
 def speed_rows(run, curves: dict, speeds, root: Path | None, known=None) -> list:
     """Rows of SPEED_COLUMNS: each curve ({label: curve}) at each speed [m/s] with the study's
-    vehicle and track, run by ``run`` (a StudyRun; side by side when it has workers) into
+    vehicle and track, run by ``run`` (an Evaluator; side by side when it has workers) into
     root/<label>/v<speed>/ (None: in memory), or read from there, or from the folder
     ``known[(label, speed [m/s])]``, when they were run before."""
     study, rows, known = run.study, [], known or {}

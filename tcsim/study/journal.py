@@ -1,4 +1,6 @@
-"""The evaluation journal: one JSON line per evaluation in ``evaluations.jsonl``.
+"""The evaluation journal: one JSON line per evaluation (the result folder's
+``evaluations.jsonl``, and a multi-case study's journal of single cases, ``cases.jsonl``:
+tcsim.study.folder).
 
 Each line is written with one ``os.write`` on a file opened with O_APPEND, then fsync'ed, so a
 kill leaves at most one partial last line; that line is dropped when the journal is opened again.
@@ -15,11 +17,10 @@ from pathlib import Path
 
 import numpy as np
 
-FILENAME = "evaluations.jsonl"
-CASES_FILENAME = "cases.jsonl"  # a multi-case study's journal of single cases
+EVALUATIONS, CASES = "evaluations", "cases"  # the two kinds of journal
 # the keys the optimizer's replay, the figures and the report read from each line
-RECORD_KEYS = {FILENAME: ("i", "params", "QF", "status", "violation", "simulated", "phi"),
-               CASES_FILENAME: ("params", "case", "QF", "status")}
+RECORD_KEYS = {EVALUATIONS: ("i", "params", "QF", "status", "violation", "simulated", "phi"),
+               CASES: ("params", "case", "QF", "status")}
 
 
 class JournalError(ValueError):
@@ -43,9 +44,10 @@ def dumps(record: dict) -> str:
     return json.dumps(record, default=_plain, sort_keys=False)
 
 
-def read_records(path, checked: bool = False) -> list[dict]:
-    """All complete records of a journal file ([] when it does not exist); ``checked``: each
-    with the keys its readers need (RECORD_KEYS), else JournalError."""
+def read_records(path, kind: str | None = None) -> list[dict]:
+    """All complete records of a journal file ([] when it does not exist); with ``kind``
+    (EVALUATIONS or CASES) each checked for the keys its readers need (RECORD_KEYS), else
+    JournalError."""
     path = Path(path)
     if not path.exists():
         return []
@@ -64,14 +66,14 @@ def read_records(path, checked: bool = False) -> list[dict]:
             if not isinstance(rec, dict):
                 _not_a_record(path, n, f"a JSON {type(rec).__name__}, not a record of keys")
             records.append(rec)
-    if checked:
-        _check_keys(path, records)
+    if kind is not None:
+        _check_keys(path, records, kind)
     return records
 
 
-def check_journal(path, fingerprint: str) -> list[dict]:
-    """The records of the journal at ``path``, all of them written by the study of
-    ``fingerprint`` (raises JournalMismatch otherwise); reads only."""
+def check_journal(path, fingerprint: str, kind: str = EVALUATIONS) -> list[dict]:
+    """The records of the journal (of ``kind``) at ``path``, all of them written by the study
+    of ``fingerprint`` (raises JournalMismatch otherwise); reads only."""
     records = read_records(path)
     for rec in records:
         if rec.get("study") != fingerprint:
@@ -80,11 +82,11 @@ def check_journal(path, fingerprint: str) -> list[dict]:
                 f"(fingerprint {rec.get('study')!r}, this study {fingerprint!r}); "
                 "use another output folder (--out) or delete the journal"
             )
-    return _check_keys(path, records)
+    return _check_keys(path, records, kind)
 
 
-def _check_keys(path, records):
-    required = RECORD_KEYS.get(Path(path).name, ())
+def _check_keys(path, records, kind):
+    required = RECORD_KEYS[kind]
     for n, rec in enumerate(records, 1):
         missing = [k for k in required if k not in rec]
         if missing:
@@ -93,7 +95,7 @@ def _check_keys(path, records):
                 _finite(v) for v in rec.get("params", [])):
             _not_a_record(path, n, "its params are not a list of finite numbers")
         # (a case's value may be NaN: its evaluation is then failed, in evaluations.jsonl)
-        if Path(path).name == FILENAME and rec.get("QF") is not None and not _finite(rec["QF"]):
+        if kind == EVALUATIONS and rec.get("QF") is not None and not _finite(rec["QF"]):
             _not_a_record(path, n, f"its QF is {rec['QF']!r}, not a finite number or null")
     return records
 
@@ -109,11 +111,11 @@ def _not_a_record(path, n, why):
 
 
 class Journal:
-    """Append-only journal of one study, at ``folder/evaluations.jsonl`` (or ``filename``)."""
+    """Append-only journal (of ``kind``) of one study at ``path``."""
 
-    def __init__(self, folder, fingerprint: str, filename: str = FILENAME):
-        self.path = Path(folder) / filename
-        self.fingerprint = fingerprint
+    def __init__(self, path, fingerprint: str, kind: str = EVALUATIONS):
+        self.path = Path(path)
+        self.fingerprint, self.kind = fingerprint, kind
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._drop_partial_line()
 
@@ -127,7 +129,7 @@ class Journal:
                 fh.truncate(end)
 
     def records(self) -> list[dict]:
-        return check_journal(self.path, self.fingerprint)
+        return check_journal(self.path, self.fingerprint, self.kind)
 
     def append(self, record: dict):
         record["study"] = self.fingerprint

@@ -20,17 +20,16 @@ criterion holds.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 
 from tcsim import geometry
 from tcsim.atomic import write_atomic
+from tcsim.csvfile import write_csv
 from tcsim.study.compare import parse_curve
-from tcsim.study.results import write_csv
-from tcsim.study.runner import StudyRun
+from tcsim.study.evaluator import Evaluator
+from tcsim.study.folder import ResultFolder
 
-FOLDER = "noise"
 COLUMNS = ("t", "QF", "fit", "residual", "status", "reason")  # then each case's value
 
 
@@ -72,22 +71,18 @@ def estimate(study, curve_spec="initial", which="parabola", step=1e-3, points=4,
     """The noise estimate of ``study``'s criterion near a curve (see the module); written to
     <output>/noise/."""
     label, curve = parse_curve(curve_spec, study)
-    run = StudyRun(study, None, progress, workers=workers)
-    try:
+    with Evaluator(study, workers, progress=progress) as evaluator:
         x = geometry.free_parameters(curve, study.idz)
         d = direction(study, x, which)
         ts = step * np.arange(-points, points + 1)
-        run.relative_reference()
+        evaluator.relative_reference()
         rows = []
         for t in ts:
-            rec = run.evaluate_point(x + t * d)
+            rec = evaluator.evaluate(study.curve(x + t * d))
             rows.append({"t": float(t), "QF": rec["QF"], "status": rec["status"],
                          "reason": rec["reason"], **(rec.get("cases") or {})})
-            run.progress(f"[{study.name}] noise: t = {t:+.3g}: {rec['status']} "
-                         f"{study.criterion} = {rec['QF']}")
-    finally:
-        if run.pool is not None:
-            run.pool.close()
+            evaluator.progress(f"[{study.name}] noise: t = {t:+.3g}: {rec['status']} "
+                               f"{study.criterion} = {rec['QF']}")
     ok = [r for r in rows if r["status"] == "ok"]
     if len(ok) >= 4:
         result = fit([r["t"] for r in ok], [r["QF"] for r in ok])
@@ -101,9 +96,9 @@ def estimate(study, curve_spec="initial", which="parabola", step=1e-3, points=4,
     result.update(study=study.name, criterion=study.criterion, curve=label,
                   direction=which, unit_direction=d.tolist(), step=step, points=len(rows),
                   ok=len(ok), cases=[c.to_dict() for c in study.cases])
-    folder = Path(study.output) / FOLDER
-    folder.mkdir(parents=True, exist_ok=True)
-    write_atomic(folder / "noise.json", json.dumps(result, indent=1) + "\n")
-    write_csv(rows, folder / "noise.csv", COLUMNS + tuple(c.name for c in study.cases))
-    result["folder"] = str(folder)
+    folder = ResultFolder(study.output)
+    folder.noise.mkdir(parents=True, exist_ok=True)
+    write_atomic(folder.noise_json, json.dumps(result, indent=1) + "\n")
+    write_csv(rows, folder.noise_csv, COLUMNS + tuple(c.name for c in study.cases))
+    result["folder"] = str(folder.noise)
     return result

@@ -18,11 +18,10 @@ import time
 from pathlib import Path
 
 from tcsim.atomic import write_atomic
-from tcsim.study.journal import FILENAME, read_records
-from tcsim.study.plots import FOLDER, QF_UNITS
-from tcsim.study.results import read_json
+from tcsim.objectives import CRITERION_UNITS as QF_UNITS
+from tcsim.study.folder import PAGE, ResultFolder, read_json
+from tcsim.study.journal import read_records
 
-PAGE = "report.html"
 RELOAD_S = 30
 _CSS = """body{font-family:sans-serif;margin:2em;max-width:1200px;color:#222}
 table{border-collapse:collapse;margin:0.5em 0 1.5em}td,th{border:1px solid #ccc;padding:2px 8px;
@@ -92,9 +91,10 @@ def _page(title: str, body: list, running: bool) -> str:
 
 def study_page(folder) -> str:
     """The page of one study folder (best.json there, or a journal while it runs)."""
-    folder = Path(folder)
-    best = _read_json(folder / "best.json")
-    records = read_records(folder / FILENAME) if (folder / FILENAME).exists() else []
+    result = ResultFolder(folder)
+    folder = result.root
+    best = _read_json(result.best)
+    records = read_records(result.journal)
     name = best.get("name") if best else folder.name
     criterion = (best or {}).get("criterion") or _resolved_criterion(folder)
     unit = QF_UNITS.get(criterion, "?")
@@ -118,7 +118,7 @@ def study_page(folder) -> str:
             body.append(f"<p>optimum: <code>{html.escape(best['formula'])}</code></p>")
         if best.get("cases"):
             body += ["<h2>Cases</h2>", _cases_table(best, unit)]
-    figures = sorted((folder / FOLDER).glob("*.png")) if (folder / FOLDER).is_dir() else []
+    figures = sorted(result.figures.glob("*.png")) if result.figures.is_dir() else []
     if figures and not running:
         body.append("<h2>Figures</h2>")
         body += [_png(p.read_bytes(), p.stem.replace("_", " ")) for p in figures]
@@ -131,7 +131,7 @@ def study_page(folder) -> str:
                  "wall time [s]" if k == "wall_time" else k for k in _HISTORY]
         body += [f"<h2>Search history ({len(records)} evaluations)</h2>",
                  _table(heads, [[r.get(k) for k in _HISTORY] for r in records], (1, 7))]
-    resolved = folder / "resolved.yaml"
+    resolved = result.resolved
     if resolved.exists():
         body += ["<h2>The study as resolved</h2>",
                  f"<pre>{html.escape(resolved.read_text(errors='replace'))}</pre>"]
@@ -172,13 +172,13 @@ def index_page(folder, bests: list) -> str:
 
 
 def write_study_page(folder) -> Path:
-    path = Path(folder) / PAGE
+    path = ResultFolder(folder).page
     write_atomic(path, study_page(folder))
     return path
 
 
 def write_index_page(folder, bests: list) -> Path:
-    path = Path(folder) / PAGE
+    path = ResultFolder(folder).page
     write_atomic(path, index_page(folder, bests))
     return path
 
@@ -190,7 +190,7 @@ def _read_json(path: Path):
 def _resolved_criterion(folder: Path) -> str:
     import yaml
     try:
-        data = yaml.safe_load((folder / "resolved.yaml").read_text())
+        data = yaml.safe_load(ResultFolder(folder).resolved.read_text())
         return data["objective"]["criterion"]
     except (OSError, yaml.YAMLError, KeyError, TypeError):
         return "QF"

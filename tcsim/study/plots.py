@@ -19,13 +19,14 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from tcsim.atomic import ResultFileError, atomic_path
+from tcsim.csvfile import read_csv
 from tcsim.geometry import FAMILIES
+from tcsim.objectives import CRITERION_UNITS as QF_UNITS
 from tcsim.objectives import ObjectiveSettings, qf_along_route
-from tcsim.study.journal import FILENAME, read_records
-from tcsim.study.results import curve_of, load_runs, read_csv, read_json
+from tcsim.study.folder import ResultFolder, curve_of, read_json
+from tcsim.study.journal import EVALUATIONS, read_records
 from tcsim.units import kmh
 
-FOLDER = "figures"
 # matplotlib's text layout (its mathtext parser) is not thread-safe: the routes of a study on a
 # Dask cluster, each in a thread, draw in turn
 _DRAWING = threading.Lock()
@@ -36,9 +37,6 @@ STYLE = {"initial": dict(ls="--", color="C0", label="initial"),
          **{name: dict(ls=":", color=f"C{4 + k}", label=name) for k, name in enumerate(FAMILIES)}}
 CREEPAGES = {"xi": "longitudinal creepage [-]", "eta": "lateral creepage [-]",
              "spin": "spin creepage [1/m]"}
-BAND = "band.csv"  # a multi-case study's curves across its speed band
-QF_UNITS = {"QF1": "m/s^3", "QF2": "m/s^3", "ACC": "m/s^2", "PCT_standing": "%",
-            "PCT_seated": "%"}
 # (column, scale, y label, figure name)
 SERIES = (
     ("body_y", 1e3, "car body lateral displacement y_b [mm]", "body_displacement"),
@@ -325,28 +323,29 @@ def save(figs: dict, folder) -> list:
 def folder_figures(folder) -> dict:
     """Every figure of a result folder, drawn from its files (each checked: a damaged one
     raises ResultFileError or JournalError before anything is written)."""
-    folder = Path(folder)
-    best_path = folder / "best.json"
+    result = ResultFolder(folder)
+    best_path = result.best
     best = read_json(best_path) if best_path.exists() else None
-    runs = load_runs(folder)
+    runs = result.load_runs()
     try:
-        figs = figures(runs, read_records(folder / FILENAME, checked=True), best)
+        figs = figures(runs, read_records(result.journal, EVALUATIONS), best)
     except KeyError as exc:  # a time series or record of another kind
         raise ResultFileError(f"{folder}: a run's timeseries.csv or the journal lacks {exc}; "
                               "delete the damaged file and run the study again") from None
-    if best and best.get("cases") and (folder / BAND).exists():
+    if best and best.get("cases") and result.band.exists():
         try:
             speeds = [float(c["speed_kmh"]) for c in best["cases"]]
         except (TypeError, KeyError, ValueError):
             raise ResultFileError(f"{best_path}: not a complete best.json (its cases lack "
                                   "speed_kmh); delete it and run again") from None
         figs["criterion_speed"] = speed_figure(
-            read_csv(folder / BAND, ("curve", "speed_kmh", "criterion")), best["criterion"],
+            read_csv(result.band, ("curve", "speed_kmh", "criterion")), best["criterion"],
             speeds)
     return figs
 
 
 def study_figures(folder) -> list:
     """Draw every figure of a result folder into folder/figures/; returns the files written."""
-    save(folder_figures(folder), Path(folder) / FOLDER)
-    return sorted((Path(folder) / FOLDER).glob("*.png"))
+    figures_folder = ResultFolder(folder).figures
+    save(folder_figures(folder), figures_folder)
+    return sorted(figures_folder.glob("*.png"))

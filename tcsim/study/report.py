@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from tcsim.atomic import write_atomic
+from tcsim.atomic import ResultFileError, write_atomic
+from tcsim.csvfile import read_csv, write_csv
 from tcsim.geometry import FAMILIES
 from tcsim.optimize import STATUS_GEOMETRY
-from tcsim.study.journal import FILENAME, JournalError, read_records
-from tcsim.study.plots import FOLDER as FIGURES
+from tcsim.study.folder import BEST, ResultFolder, curve_of, read_json
+from tcsim.study.journal import EVALUATIONS, JournalError, read_records
 from tcsim.study.plots import folder_figures, save, study_figures
-from tcsim.study.results import ResultFileError, curve_of, read_csv, read_json, write_csv
 
 COLUMNS = ("route", "criterion", "degree", "R", "H_mm", "a_lim", "l0", "speed_kmh", "QF_initial",
            "QF_optimum", "ratio", "QF_parabola", "ratio_parabola", "evaluations",
@@ -28,7 +28,7 @@ def _row(best: dict, folder: Path) -> dict:
     # the optimum's curvature slope at the TC's ends, k'(l) R l0 = g'(u): 0 for Bloss (smooth
     # ends), 1 for the parabola; the paper's "bends in the terminal points"
     curve = curve_of(best) if best["coefficients"] is not None else None  # None: none admissible
-    records = read_records(folder / best["name"] / FILENAME, checked=True)
+    records = read_records(ResultFolder(folder).route(best["name"]).journal, EVALUATIONS)
     return {
         "route": best["name"], "criterion": best["criterion"], "degree": best["degree"],
         "R": best["R"], "H_mm": 1000 * best["H"], "a_lim": best.get("a_lim"),
@@ -63,7 +63,7 @@ def write_report(folder, bests: list, rows=None) -> tuple[Path, Path]:
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     rows = rows or [_row(b, folder) for b in bests]
-    csv_path, md_path = folder / "report.csv", folder / "report.md"
+    csv_path, md_path = ResultFolder(folder).report_csv, ResultFolder(folder).report_md
     write_csv(rows, csv_path, COLUMNS)
     heads = ("route", "criterion", "degree", "R [m]", "H [mm]", "a_lim [m/s^2]", "l0 [m]",
              "v [km/h]", "QF initial", "QF optimum", "optimum / initial", "QF parabola",
@@ -95,9 +95,8 @@ def _design_row(best: dict, folder: Path) -> dict:
     tcsim noise) and, from band.csv, the optimum's worst ratio to the initial curve, to the
     parabola and to any family of practice there (band_curves) over the band's speeds, and the
     largest share of P_CT's lateral term there."""
-    sub = folder / best["name"]
-    noise = read_json(sub / "noise" / "noise.json") if (sub / "noise" / "noise.json").exists() \
-        else {}
+    sub = ResultFolder(folder).route(best["name"])
+    noise = read_json(sub.noise_json) if sub.noise_json.exists() else {}
     row = {"route": f"R {best['R']:g} m, H {1000 * best['H']:g} mm, l0 {best['l0']:.2f} m",
            "study": best["name"], "criterion": best["criterion"],
            "cases": ";".join(f"{c['name']}={c['speed_kmh']:g}km/h"
@@ -107,8 +106,8 @@ def _design_row(best: dict, folder: Path) -> dict:
            "coefficients": _coefficients_text(best), "QF_initial": best["QF_initial"],
            "QF_optimum": best["QF"], "QF_parabola": best["QF_parabola"],
            "noise": noise.get("noise"), "noise_relative": noise.get("noise_relative")}
-    if (sub / "band.csv").exists():
-        band = read_csv(sub / "band.csv", ("curve", "speed_kmh", "criterion"))
+    if sub.band.exists():
+        band = read_csv(sub.band, ("curve", "speed_kmh", "criterion"))
         value = {(r["curve"], r["speed_kmh"]): r for r in band}
         speeds = sorted({r["speed_kmh"] for r in band})
         def worst(others):
@@ -130,7 +129,7 @@ def write_design(folder, bests: list, rows=None) -> tuple[Path, Path]:
     those of the bests, if read already."""
     folder = Path(folder)
     rows = rows or [_design_row(b, folder) for b in bests]
-    csv_path, md_path = folder / "design.csv", folder / "design.md"
+    csv_path, md_path = ResultFolder(folder).design_csv, ResultFolder(folder).design_md
     write_csv(rows, csv_path, DESIGN_COLUMNS)
     lines = ["# Design studies", "", "Aggregates of each curve over the study's cases; the band "
              "columns compare the optimum with the initial curve, the parabola and the families "
@@ -150,18 +149,18 @@ def report_folder(folder, html: bool = False) -> list:
     (ResultFileError, JournalError) leaves the folder as it was."""
     from tcsim.study import page as pages
     folder = Path(folder)
-    if (folder / "best.json").exists():
+    if ResultFolder(folder).best.exists():
         written = study_figures(folder)
         return written + ([pages.write_study_page(folder)] if html else [])
-    subs = sorted(p.parent for p in folder.glob("*/best.json"))
+    subs = sorted(p.parent for p in folder.glob(f"*/{BEST}"))
     if not subs:
-        raise FileNotFoundError(f"{folder}: no best.json in it or in its subfolders")
+        raise FileNotFoundError(f"{folder}: no {BEST} in it or in its subfolders")
     figures, bests = {}, []
     for sub in subs:
         figures[sub] = folder_figures(sub)
-        bests.append(read_json(sub / "best.json"))
+        bests.append(read_json(ResultFolder(sub).best))
         if bests[-1]["name"] != sub.name:
-            raise ResultFileError(f"{sub / 'best.json'}: names the route {bests[-1]['name']!r}, "
+            raise ResultFileError(f"{ResultFolder(sub).best}: names the route {bests[-1]['name']!r}, "
                                   f"but lies in the route folder {sub.name!r}")
     rows, designs, design_rows = [], [], []
     for sub, best in zip(subs, bests):
@@ -173,15 +172,15 @@ def report_folder(folder, html: bool = False) -> list:
         except (ResultFileError, JournalError):
             raise
         except (KeyError, TypeError, ValueError, AttributeError) as exc:
-            raise ResultFileError(f"{sub / 'best.json'}: not a complete best.json (its "
+            raise ResultFileError(f"{ResultFolder(sub).best}: not a complete {BEST} (its "
                                   f"{exc} is missing or of the wrong kind); delete it and run "
                                   "the study again") from None
     written = []
     for sub, figs in figures.items():
-        written += save(figs, sub / FIGURES)
+        written += save(figs, ResultFolder(sub).figures)
         if html:
             written.append(pages.write_study_page(sub))
-    resolved = [folder / name for name in ("report.md", "report.csv")]
+    resolved = [ResultFolder(folder).report_md, ResultFolder(folder).report_csv]
     write_report(folder, bests, rows)
     if designs:
         resolved += list(write_design(folder, designs, design_rows))

@@ -33,6 +33,7 @@ from tcsim.simulate import SIMULATION_KEYS, SimulationSettings
 from tcsim.study.cases import AGGREGATES, SPEED_KMH, parse_cases
 from tcsim.study.cluster import scheduler_address
 from tcsim.study.errors import StudyError, path_argument, plain
+from tcsim.study.folder import MULTI_FILES
 from tcsim.study.study import MultiStudy, Study
 from tcsim.units import kmh, ms
 
@@ -167,7 +168,7 @@ def reference(kinds=("study", "vehicle", "track")) -> str:
 
 _REPLACED_WHOLE = {"route.initial_curve", "studies"}  # never merged key by key
 _MULTI_ONLY = ("studies", "scheduler")  # keys of a multi-route study's own file
-_MULTI_FILES = ("report.md", "report.csv", "design.md", "design.csv")  # beside its routes
+_MULTI_FILES = MULTI_FILES  # beside its routes
 
 
 # -- single study -----------------------------------------------------------------------------
@@ -255,7 +256,7 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
         if family not in geometry.FAMILIES:
             problems.append((where("band_curves"), f"band_curves[{n}]", f"{family!r} is not a "
                              f"family of practice: one of {', '.join(geometry.FAMILIES)}"))
-    files = _model_files(d, where, problems)  # every section's problems before stopping
+    files, models = _model_files(d, where, problems)  # every section's problems first
     if not any(k.startswith("simulation") for _, k, _ in problems[n_before:]):
         _check_simulation(d["simulation"], where, problems)
     if len(problems) > n_before:
@@ -301,7 +302,7 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
     out = Path(output) if output else Path(d["output"] or Path("output") / d["name"])
     d["output"] = str(out)
     return Study(d["name"], path, d, speed, l0, out, files["vehicle"], files["track"], initial,
-                 warnings, cases, start)
+                 warnings, cases, start, (models["vehicle"], models["track"]))
 
 
 def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
@@ -463,9 +464,9 @@ def _geometry_check(curve, d):
                                                  c["max_ramp_slope"]))
 
 
-def _model_files(d: dict, where, problems) -> dict:
-    """{vehicle, track: file} of a study (d's values replaced by the files), each file
-    checked; every problem noted."""
+def _model_files(d: dict, where, problems) -> tuple:
+    """({vehicle, track: file}, {vehicle, track: its parameters}) of a study (d's values
+    replaced by the files), each file read (once) and checked; every problem noted."""
     files = {}
     for key in ("vehicle", "track"):
         if d[key] is None:
@@ -478,19 +479,21 @@ def _model_files(d: dict, where, problems) -> dict:
         else:
             files[key] = found
             d[key] = str(found)
-    _check_models(files, problems)
-    return files
+    return files, _check_models(files, problems)
 
 
-def _check_models(files, problems):
-    """Every problem of the vehicle and track files, named by their own files and keys."""
+def _check_models(files, problems) -> dict:
+    """{vehicle, track: parameters} of the files; every problem of them, named by their own
+    files and keys, noted."""
     from tcsim.model.parameters import load_track, load_vehicle
+    models = {}
     for key, loader in (("vehicle", load_vehicle), ("track", load_track)):
         if key in files:
             try:
-                loader(files[key])
+                models[key] = loader(files[key])
             except ConfigError as exc:
                 problems.extend(exc.problems)
+    return models
 
 
 def _check_simulation(settings: dict, where, problems):

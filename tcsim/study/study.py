@@ -1,5 +1,7 @@
-"""A validated study: its resolved data (SI units, every default filled), what follows from
-it (route, curves, settings, fingerprint) and :meth:`Study.run`. Made by tcsim.study.schema."""
+"""A validated study: its resolved data (SI units, every default filled), its typed sections
+(objective, simulation, conditions, optimizer: built once, when the schema makes the Study),
+what follows from it (route, curves, models, fingerprint) and :meth:`Study.run` (tcsim.run).
+Made by tcsim.study.schema."""
 
 from __future__ import annotations
 
@@ -11,13 +13,11 @@ from pathlib import Path
 import yaml
 
 from tcsim import geometry, jit
-from tcsim.config import ArgumentError
 from tcsim.model.parameters import parameter_files
-from tcsim.objectives import ObjectiveSettings
-from tcsim.optimize import Conditions, PenaltySettings
+from tcsim.objectives import Criterion, ObjectiveSettings
+from tcsim.optimize import Conditions, PenaltySettings, PowellSettings
 from tcsim.simulate import SimulationSettings
 from tcsim.study import runner
-from tcsim.study.errors import callable_argument, count_argument, path_argument
 
 
 def _digest(path: Path, kind: str) -> str:
@@ -30,6 +30,45 @@ def _digest(path: Path, kind: str) -> str:
 
 
 _LATER_OBJECTIVE_KEYS = {"beyond_tc": None, "aggregate": "mean", "relative": False}  # defaults
+
+
+@dataclass(frozen=True)
+class StudyConditions:
+    """A study's conditions section: IDZ, the curve's shape conditions (checked without a
+    simulation), whether a derailed run is penalized, and EN 14363 safety as conditions."""
+
+    idz: int
+    shape: Conditions
+    derailment: bool
+    safety: bool
+
+
+@dataclass(frozen=True)
+class OptimizerSettings:
+    """A study's optimizer section: the budget i_lim, Powell's first direction and options,
+    and the moving penalty."""
+
+    i_lim: int
+    first_direction: str | None
+    powell: PowellSettings
+    penalty: PenaltySettings
+
+
+def _typed(data: dict) -> dict:
+    """The typed sections of resolved study data."""
+    o, c, opt = data["objective"], data["conditions"], data["optimizer"]
+    return {
+        "objective": Criterion(o["criterion"],
+                               ObjectiveSettings(**{f.name: o[f.name]
+                                                    for f in fields(ObjectiveSettings)}),
+                               o["beyond_tc"], o["aggregate"], o["relative"]),
+        "simulation": SimulationSettings.from_dict(data["simulation"]),
+        "conditions": StudyConditions(c["idz"], Conditions(**{
+            f.name: c[f.name] for f in fields(Conditions)}), c["derailment"], c["safety"]),
+        "optimizer": OptimizerSettings(opt["i_lim"], opt["first_direction"],
+                                       PowellSettings(**opt["powell"]),
+                                       PenaltySettings(**opt["penalty"])),
+    }
 
 
 @dataclass
@@ -49,10 +88,27 @@ class Study:
     cases: list = field(default_factory=list)  # tcsim.study.cases.Case; []: the route's speed
     # the polynomial the optimizer starts from: the initial curve, or the one nearest a family
     start: geometry.TransitionCurve | None = None
+    # (vehicle, track) parameter objects, as the schema read them; None: read when first asked
+    loaded: tuple | None = field(default=None, repr=False)
+    # the typed sections, from data
+    objective: Criterion = field(init=False, repr=False)
+    simulation: SimulationSettings = field(init=False, repr=False)
+    conditions: StudyConditions = field(init=False, repr=False)
+    optimizer: OptimizerSettings = field(init=False, repr=False)
 
     def __post_init__(self):
         if self.start is None:
             self.start = self.initial
+        for name, value in _typed(self.data).items():
+            setattr(self, name, value)
+        self._fingerprint = None
+
+    def models(self) -> tuple:
+        """(vehicle, track) parameter objects of the study's own files, each read once."""
+        if self.loaded is None:
+            from tcsim.model.parameters import load_track, load_vehicle
+            self.loaded = (load_vehicle(self.vehicle_path), load_track(self.track_path))
+        return self.loaded
 
     @property
     def route_data(self) -> dict:
@@ -60,31 +116,19 @@ class Study:
 
     @property
     def idz(self) -> int:
-        return self.data["conditions"]["idz"]
+        return self.conditions.idz
 
     @property
     def criterion(self) -> str:
-        return self.data["objective"]["criterion"]
+        """The objective's criterion's name."""
+        return self.objective.name
 
-    def criterion_options(self) -> dict:
-        """Keyword options of tcsim.objectives.criterion_value for the study's criterion (P_CT
-        has none: its signals and interval are the standard's)."""
-        if self.criterion.startswith("PCT"):
-            return {}
-        return {"settings": self.objective_settings(),
-                "beyond_tc": self.data["objective"]["beyond_tc"]}
-
-    def objective_settings(self) -> ObjectiveSettings:
-        o = self.data["objective"]
-        return ObjectiveSettings(**{f.name: o[f.name] for f in fields(ObjectiveSettings)})
-
-    def conditions(self) -> Conditions:
-        c = self.data["conditions"]
-        return Conditions(**{k: c[k] for k in ("curvature_bounds", "monotone_curvature",
-                                                "max_ramp_slope")})
-
-    def penalty_settings(self) -> PenaltySettings:
-        return PenaltySettings(**self.data["optimizer"]["penalty"])
+    def curve(self, x) -> geometry.TransitionCurve:
+        """The polynomial of the study's degree, R, H and l0 with the free parameters x under
+        its IDZ (what the optimizer varies)."""
+        r = self.route_data
+        return geometry.curve_from_parameters(x, r["degree"], r["R"], r["cant"], self.l0,
+                                              self.idz)
 
     def parabola(self) -> geometry.TransitionCurve:
         """The 3rd-degree parabola at its own length from (4.4)-(4.5)."""
@@ -110,7 +154,12 @@ class Study:
         contents, simulation, objective, conditions, the penalty tolerance and whether the
         contact code runs compiled (tcsim.jit; TCSIM_NO_JIT=1 or no numba: not). The rest of the
         optimizer section (i_lim, Powell options, weights) only changes which points are asked
-        for, so a journal stays valid when they change."""
+        for, so a journal stays valid when they change. Computed once."""
+        if self._fingerprint is None:
+            self._fingerprint = self._hash()
+        return self._fingerprint
+
+    def _hash(self) -> str:
         data = {k: self.data[k] for k in ("route", "objective", "conditions")}
         # the Viennese bend's h_cg decides no evaluation's record (the optimizer's curves are
         # polynomials; a run of a curve is matched by the curve itself): journals stay valid
@@ -135,16 +184,10 @@ class Study:
         text = json.dumps(data, sort_keys=True, default=str)
         return hashlib.sha256(text.encode()).hexdigest()[:16]
 
-    def run(self, out_dir=None, workers: int = 1, progress=True) -> "runner.StudyResult":
-        """Run the optimization: the initial curve's and the parabola's runs, the moving-penalty
-        Powell search, the optimum's run. Nothing is written without ``out_dir``; with it, the
-        result folder of tcsim.study.runner (a journal there is continued). ``progress``: True
-        prints each progress line, False keeps quiet, None sends them to the logger
-        ``tcsim.study``, a function is given each line. ``workers``
-        processes run the cases of one evaluation side by side (a study without cases asks
-        for one simulation at a time)."""
-        _check_run_arguments("Study.run", out_dir, workers, progress)
-        return runner.StudyRun(self, out_dir, progress, workers=workers).run()
+    def run(self, out_dir=None, workers: int = 1, progress=True, scheduler=None,
+            max_evals=None) -> "runner.StudyResult":
+        """tcsim.run(self, ...): the optimization; nothing is written without ``out_dir``."""
+        return runner.run(self, out_dir, workers, scheduler, progress, max_evals)
 
     def resolved_yaml(self, **changes) -> str:
         """The study as it resolved (every default filled, SI units, speed and l0 fixed), as
@@ -152,12 +195,6 @@ class Study:
         header = (f"# resolved study '{self.name}' from {self.path}: every default filled, SI "
                   "units, speed and l0 fixed\n")
         return header + yaml.safe_dump(dict(self.data, **changes), sort_keys=False)
-
-
-def _check_run_arguments(function, out_dir, workers, progress):
-    path_argument(function, "out_dir", out_dir)
-    count_argument(function, "workers", workers)
-    callable_argument(function, "progress", progress)
 
 
 @dataclass
@@ -171,14 +208,7 @@ class MultiStudy:
     warnings: list = field(default_factory=list)
     scheduler: str | None = None  # Dask scheduler address or "local"; None: local processes
 
-    def run(self, out_dir=None, workers: int = 1, progress=True, scheduler=None) -> list:
-        """Run every route (in ``workers`` processes, or on the Dask cluster at ``scheduler``,
-        default the study's own); writes each route's folder and report.md/.csv under
-        ``out_dir`` (default: the study's output); returns a StudyResult per route.
-        ``progress`` as for :meth:`Study.run`."""
-        _check_run_arguments("MultiStudy.run", out_dir, workers, progress)
-        if scheduler is not None and not isinstance(scheduler, str):
-            raise ArgumentError([("MultiStudy.run", "scheduler", "expected tcp://HOST:PORT, "
-                                  f"'local' or None, got {type(scheduler).__name__}")])
-        return runner.run_multi(self, workers=workers, progress=progress, scheduler=scheduler,
-                                out_dir=out_dir)
+    def run(self, out_dir=None, workers: int = 1, progress=True, scheduler=None,
+            max_evals=None) -> list:
+        """tcsim.run(self, ...): every route; returns a StudyResult per route."""
+        return runner.run(self, out_dir, workers, scheduler, progress, max_evals)

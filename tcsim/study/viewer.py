@@ -12,12 +12,13 @@ from pathlib import Path
 
 def rebuild(folder: Path):
     """The VehicleTrackSystem of a run folder."""
+    from tcsim.atomic import ResultFileError
     from tcsim.geometry import Route
     from tcsim.model.assembly import VehicleTrackSystem
     from tcsim.model.parameters import load_track, load_vehicle
-    from tcsim.study.results import ResultFileError, curve_of, model_file, read_json
+    from tcsim.study.folder import RUN, curve_of, model_file, read_json
 
-    info_path, summary_path = folder / "run.json", folder / "summary.json"
+    info_path, summary_path = folder / RUN, folder / "summary.json"
     for path in (info_path, summary_path):
         if not path.exists():
             raise FileNotFoundError(f"{path}: missing; a solution file is viewed from its run "
