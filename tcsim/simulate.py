@@ -262,14 +262,13 @@ class SimulationResult:
 
 
 def _run_folders(folder: Path) -> str:
-    """Where the run folders of a study's result folder, or of a multi-case run, are."""
-    if (folder / "best.json").is_file() or (folder / "runs").is_dir():
-        return ("a study's result folder holds them in runs/<label>/ (initial, parabola, best), "
-                "a multi-case study's in runs/<label>/<case>/")
-    cases = sorted(p.parent.name for p in folder.glob("*/summary.json"))
-    if cases:
-        return "this run of several cases holds one per case: " + ", ".join(
-            str(folder / c) for c in cases[:10]) + (" ..." if len(cases) > 10 else "")
+    """Where the run folders below a folder (a study's result folder: runs/<label>/, a
+    multi-case study's runs/<label>/<case>/; a run of several cases: one per case) are."""
+    found = sorted({p.parent for depth in ("*", "*/*", "*/*/*")
+                    for p in folder.glob(f"{depth}/summary.json")})
+    if found:
+        return "the run folders below it: " + ", ".join(
+            str(p) for p in found[:10]) + (" ..." if len(found) > 10 else "")
     return "a run folder holds summary.json and timeseries.csv (simulate(..., out_dir=...))"
 
 

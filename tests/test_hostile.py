@@ -175,7 +175,7 @@ def test_simulation_result_load_names_the_damaged_file(finished, tmp_path):
         tcsim.SimulationResult.load(run)
 
 
-@pytest.mark.parametrize("folder, says", [("", "runs/<label>/"), ("runs/best", "one per case: "),
+@pytest.mark.parametrize("folder, says", [("", "runs/best/v80"), ("runs/best", "runs/best/v80"),
                                           ("models", "a run folder holds summary.json")])
 def test_simulation_result_load_of_a_folder_without_a_run_says_where_runs_are(finished, folder,
                                                                               says):

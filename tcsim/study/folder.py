@@ -99,6 +99,11 @@ class ResultFolder:
     design_md = property(lambda self: self.root / DESIGN_MD)
     design_csv = property(lambda self: self.root / DESIGN_CSV)
 
+    @staticmethod
+    def run_name(label: str) -> str:
+        """runs/<label> as a journal records a reused run."""
+        return f"{RUNS_FOLDER}/{label}"
+
     def run(self, label: str, case: str = "") -> Path:
         """runs/<label>/ (a case's: runs/<label>/<case>/)."""
         folder = self.root / RUNS_FOLDER / label

@@ -151,7 +151,7 @@ class Optimization:
         if self.at_initial(x):
             info = self.initial
             out = {"QF": info["QF"], "status": info["status"], "reason": info["reason"],
-                   "wall_time": info["wall_time"], "reused": "runs/initial",
+                   "wall_time": info["wall_time"], "reused": ResultFolder.run_name("initial"),
                    "constraints": info.get("safety_conditions")}
             if self.study.cases:
                 out["cases"] = {name: c["QF"] for name, c in info["cases"].items()}
