@@ -343,6 +343,11 @@ class Conditions:
     def __post_init__(self):
         validate(self, CONDITION_KEYS)
 
+    @classmethod
+    def from_section(cls, section: dict) -> "Conditions":
+        """The conditions of a study's conditions section (its other keys left)."""
+        return cls(**{k: section[k] for k in CONDITION_KEYS})
+
     def to_dict(self) -> dict:
         return asdict(self)
 

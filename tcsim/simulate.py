@@ -59,7 +59,7 @@ from tcsim.geometry import curve_record
 from tcsim.model import wheel_rail as wr
 from tcsim.model.parameters import GRAVITY, load_track, load_vehicle
 from tcsim.atomic import ResultFileError, write_atomic
-from tcsim.config import ArgumentError, Key
+from tcsim.config import ArgumentError, Key, validate
 
 SOLUTION_FILE = "solution.sol"  # Exudyn's solution file in a run's folder
 SOLVERS = ("DOPRI5", "RK44", "RK67", "ExplicitMidpoint", "ExplicitEuler")
@@ -117,17 +117,7 @@ class SimulationSettings:
     body_lift: float = 0.0
 
     def __post_init__(self):
-        if self.solver not in SOLVERS:
-            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
-        for name in ("absolute_tolerance", "relative_tolerance", "max_step", "min_step",
-                     "sampling_period", "derail_distance", "lift_fraction", "lateral_limit"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-                raise ValueError(f"SimulationSettings.{name} must be a number > 0, got {value!r}")
-        for name in ("start_margin", "end_margin") + (
-                () if self.start_before_tc is None else ("start_before_tc",)):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"SimulationSettings.{name} must be >= 0 m")
+        validate(self, SIMULATION_KEYS)  # each field's type and range, as a study file's
         if self.min_step > self.max_step:
             raise ValueError("SimulationSettings.min_step must not exceed max_step")
 
@@ -144,7 +134,8 @@ class SimulationSettings:
 
 
 def _key(name, doc, unit="", **limits):
-    """A simulation key: its default is SimulationSettings' own."""
+    """A simulation key: its default is SimulationSettings' own (the key table holds the
+    unit, range and meaning, the dataclass the default: each declared once)."""
     default = _DEFAULTS[name]
     kind = SOLVERS if name == "solver" else type(default) if default is not None else float
     return Key(kind, default, doc, unit, nullable=default is None, **limits)

@@ -220,3 +220,17 @@ def test_the_python_api_settings_are_checked_by_the_same_keys():
     penalty, objective = SCHEMA["optimizer"]["penalty"], SCHEMA["objective"]
     assert PenaltySettings().tolerance == penalty["tolerance"].default == 0.02
     assert ObjectiveSettings().measure == objective["measure"].default == "felt"
+
+
+def test_simulation_keys_are_simulation_settings_own():
+    """docs/keys.md's simulation rows come from SIMULATION_KEYS, which SimulationSettings
+    checks itself against (defaults from the dataclass, ranges from the table)."""
+    from dataclasses import fields
+
+    from tcsim.simulate import SIMULATION_KEYS, SimulationSettings
+    from tcsim.study.schema import SCHEMA
+    assert SCHEMA["simulation"] is SIMULATION_KEYS
+    assert [f.name for f in fields(SimulationSettings)] == list(SIMULATION_KEYS)
+    assert all(SIMULATION_KEYS[f.name].default == f.default for f in fields(SimulationSettings))
+    with pytest.raises(ValueError, match="max_step: 0.5 is outside the plausible range"):
+        SimulationSettings(max_step=0.5)  # the table's range, not a second check

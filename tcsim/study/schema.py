@@ -459,9 +459,7 @@ def _free_parameters(d: dict, where, path, problems) -> int | None:
 
 def _geometry_check(curve, d):
     from tcsim.optimize import geometry_violations
-    c = d["conditions"]
-    return geometry_violations(curve, Conditions(c["curvature_bounds"], c["monotone_curvature"],
-                                                 c["max_ramp_slope"]))
+    return geometry_violations(curve, Conditions.from_section(d["conditions"]))
 
 
 def _model_files(d: dict, where, problems) -> tuple:

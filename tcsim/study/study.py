@@ -63,8 +63,8 @@ def _typed(data: dict) -> dict:
                                                     for f in fields(ObjectiveSettings)}),
                                o["beyond_tc"], o["aggregate"], o["relative"]),
         "simulation": SimulationSettings.from_dict(data["simulation"]),
-        "conditions": StudyConditions(c["idz"], Conditions(**{
-            f.name: c[f.name] for f in fields(Conditions)}), c["derailment"], c["safety"]),
+        "conditions": StudyConditions(c["idz"], Conditions.from_section(c), c["derailment"],
+                                      c["safety"]),
         "optimizer": OptimizerSettings(opt["i_lim"], opt["first_direction"],
                                        PowellSettings(**opt["powell"]),
                                        PenaltySettings(**opt["penalty"])),
