@@ -359,13 +359,47 @@ def run_span(route, vehicle, settings) -> tuple[float, float]:
     return s_start, s_end
 
 
-def simulate(route, vehicle, track, speed, settings=None, out_dir=None) -> SimulationResult:
+@dataclass(frozen=True)
+class Scenario:
+    """One simulation's inputs: the route (tcsim.geometry.Route), the vehicle and the track
+    (parameter objects from load_vehicle / load_track, or their YAML files or built-in names),
+    the speed [m/s] held along the route and the SimulationSettings (or a dict of its fields;
+    None: the defaults). ``simulate(scenario)`` runs it."""
+
+    route: object
+    vehicle: object
+    track: object
+    speed: float
+    settings: object = None
+
+
+def simulate(route, vehicle=None, track=None, speed=None, settings=None,
+             out_dir=None) -> SimulationResult:
     """Run the vehicle along the route at constant speed [m/s]; see the module docstring.
 
-    vehicle, track: parameter objects from load_vehicle / load_track, or paths of their YAML
-    files; settings: SimulationSettings or a dict of its fields; out_dir: folder for
-    timeseries.csv, summary.json (and the solution file if settings ask for it), or None.
+    ``simulate(scenario, out_dir=None)`` with a :class:`Scenario`, or with its parts:
+    ``simulate(route, vehicle, track, speed, settings=None, out_dir=None)``; vehicle, track:
+    parameter objects from load_vehicle / load_track, or paths of their YAML files; settings:
+    SimulationSettings or a dict of its fields; out_dir: folder for timeseries.csv,
+    summary.json (and the solution file if settings ask for it), or None.
     """
+    if isinstance(route, Scenario):
+        given = [name for name, value in (("vehicle", vehicle), ("track", track),
+                                          ("speed", speed), ("settings", settings))
+                 if value is not None]
+        if given:
+            raise ArgumentError([("simulate", given[0], "a Scenario holds it: give "
+                                  "simulate(scenario, out_dir=...) or the parts, not both")])
+        route, vehicle, track, speed, settings = (route.route, route.vehicle, route.track,
+                                                  route.speed, route.settings)
+    missing = [name for name, value in (("vehicle", vehicle), ("track", track), ("speed", speed))
+               if value is None]
+    if missing:
+        raise ArgumentError([("simulate", missing[0], "missing: give a Scenario, or the route, "
+                              "vehicle, track and speed [m/s]")])
+    if isinstance(speed, bool) or not isinstance(speed, (int, float, np.number)):
+        raise ArgumentError([("simulate", "speed", f"expected a number [m/s], got "
+                              f"{type(speed).__name__}")])
     from tcsim.model.assembly import VehicleTrackSystem  # imports Exudyn
     if jit.compilation_pending():
         logging.getLogger("tcsim").info(jit.compilation_notice())

@@ -78,3 +78,23 @@ def test_settings_are_validated():
         SimulationSettings.from_dict({"tolerance": 1e-6})
     with pytest.raises(ValueError, match="sampling_period"):
         SimulationSettings(sampling_period=0)
+
+
+def test_a_scenario_runs_as_its_parts_do():
+    """simulate(Scenario(...)) and simulate(route, vehicle, track, speed, settings): one run,
+    the same numbers to the last bit; a Scenario with a part given again is refused."""
+    import tcsim
+    from tcsim.config import ArgumentError
+    from tcsim.units import ms
+    settings = dict(end_s=ROUTE.tc_start + 3.0)
+    parts = simulate(ROUTE, VEHICLE, TRACK, ms(87.33), settings=settings)
+    scenario = tcsim.Scenario(ROUTE, VEHICLE, TRACK, ms(87.33), settings)
+    whole = simulate(scenario)
+    assert parts.status == whole.status == "ok", parts.reason
+    assert parts.timeseries.keys() == whole.timeseries.keys()
+    for column, values in parts.timeseries.items():
+        assert np.array_equal(values, whole.timeseries[column], equal_nan=True), column
+    with pytest.raises(ArgumentError, match="simulate: speed: a Scenario holds it"):
+        simulate(scenario, speed=10.0)
+    with pytest.raises(ArgumentError, match="simulate: track: missing"):
+        simulate(ROUTE, VEHICLE)
