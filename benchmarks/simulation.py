@@ -45,6 +45,7 @@ from tcsim.model.assembly import contact_tables, track_coordinates
 from tcsim.model.parameters import builtin, load_track, load_vehicle
 from tcsim.stability import Linearization, dopri5_step_limit
 from tcsim.simulate import SimulationSettings, simulate
+from tcsim.units import ms
 
 
 DEFAULTS = SimulationSettings()
@@ -157,7 +158,7 @@ def floor(system):
                              for _ in range(3))
 
 
-def step_limit(track_name, speed=87.33 / 3.6, shown=3):
+def step_limit(track_name, speed=ms(87.33), shown=3):
     """The tangent's (tcsim.stability.Linearization, on the straight) eigenvalues that hold
     DOPRI5's step, and that limit."""
     lin = Linearization(load_vehicle(builtin("vehicle", "freight_2axle")),
@@ -193,12 +194,12 @@ def track_speed(args, track_name):
     vehicle = load_vehicle(builtin("vehicle", "freight_2axle"))
     track = builtin("track", track_name)
     simulation._Monitor, monitor = _Recorder, simulation._Monitor
-    simulate(route, vehicle, track, 87.33 / 3.6,
+    simulate(route, vehicle, track, ms(87.33),
              settings=dict(settings, end_s=route.tc_start))   # warm-up: compile, tables
     rows = []
     for k in range(args.runs):
         start = time.perf_counter()
-        r = simulate(route, vehicle, track, 87.33 / 3.6, settings=settings)
+        r = simulate(route, vehicle, track, ms(87.33), settings=settings)
         wall = time.perf_counter() - start
         s = r.summary
         t_gap, t_creep, t_full, differing, n_states, t_eval = kernel_breakdown(vehicle)
@@ -243,7 +244,7 @@ def track_speed(args, track_name):
     print(f"  QF1, QF2                       {rows[0]['QF1']}, {rows[0]['QF2']} m/s^3")
     # the exact path: the primary suspension from Exudyn's own connectors
     start = time.perf_counter()
-    exact = simulate(route, vehicle, track, 87.33 / 3.6,
+    exact = simulate(route, vehicle, track, ms(87.33),
                      settings=dict(settings, compiled_suspension=False)).summary
     if exact["QF1"] is None or rows[0]["QF1"] is None:
         print(f"  with Exudyn's suspension connectors (the exact path): {exact['status']}, "
@@ -271,11 +272,11 @@ def vehicle_ratio_on(args, track_name):
     settings = dict(absolute_tolerance=args.tol, relative_tolerance=args.tol)
     names = ("freight_2axle", args.vehicle)
     for name in names:                                  # warm-up: compile, tables
-        simulate(route, builtin("vehicle", name), track, 87.33 / 3.6,
+        simulate(route, builtin("vehicle", name), track, ms(87.33),
                  settings=dict(settings, end_s=route.tc_start))
 
     def cost(name, speed_kmh):
-        r = simulate(route, builtin("vehicle", name), track, speed_kmh / 3.6, settings=settings)
+        r = simulate(route, builtin("vehicle", name), track, ms(speed_kmh), settings=settings)
         s = r.summary
         print(f"  {name:16s} {speed_kmh:6.2f} km/h: {r.status}, wall {s['wall_time']:.2f} s for "
               f"{s['simulated_time']:.2f} s simulated, {s['steps']} steps, "
@@ -325,7 +326,7 @@ def convergence(args):
     ref = None
     for label, settings in cases:
         r = simulate(route, builtin("vehicle", "freight_2axle"), builtin("track", args.track[0]),
-                     87.33 / 3.6, settings=settings)
+                     ms(87.33), settings=settings)
         qf1, qf2 = r.summary["QF1"], r.summary["QF2"]
         ref = ref or (qf1, qf2)
         print(f"{label:16s} {r.status}  QF1 {qf1:.5f} ({100 * (qf1 / ref[0] - 1):+.2f} %)  "

@@ -17,6 +17,7 @@ import numpy as np
 
 from tcsim.model.parameters import builtin, load_track, load_vehicle
 from tcsim.stability import Linearization, linear_critical_speed
+from tcsim.units import ms
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests"))
 from textbook import Textbook, tangent  # noqa: E402
@@ -39,9 +40,9 @@ def main():
               f"f23 {f23:.4g} N m (per wheel)")
         zeta = {"tcsim": [], "textbook": [], "without spin": []}
         for kmh in grid:
-            mode = Linearization(vehicle, track, kmh / 3.6).hunting()
-            f, z, _ = Textbook(vehicle, kmh / 3.6).hunting()
-            f0, z0, _ = Textbook(vehicle, kmh / 3.6, spin=False).hunting()
+            mode = Linearization(vehicle, track, ms(kmh)).hunting()
+            f, z, _ = Textbook(vehicle, ms(kmh)).hunting()
+            f0, z0, _ = Textbook(vehicle, ms(kmh), spin=False).hunting()
             for key, value in zip(zeta, (mode.damping_ratio, z, z0)):
                 zeta[key].append(value)
             print(f"  {kmh:5.0f} km/h  tcsim {mode.frequency:5.2f} Hz {mode.damping_ratio:+.4f}   "

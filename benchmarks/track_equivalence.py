@@ -30,6 +30,7 @@ from tcsim.model.parameters import builtin, load_track, load_vehicle
 from tcsim.objectives import COMFORT_FILTERED, criterion_value
 from tcsim.simulate import simulate
 from tcsim.stability import hunting, linear_critical_speed, linear_scan
+from tcsim.units import ms
 
 TRACKS = ("flexible_discrete", "flexible_massless")
 # (route, R [m], H [m], a_lim [m/s^2], speed [km/h]) of Table 2
@@ -45,7 +46,7 @@ def cases(quick):
     """(vehicle, route name, curve name, curve, speed [km/h])."""
     out = []
     for name, R, H, a_lim, kmh in TABLE2[:2] if quick else TABLE2:
-        v = kmh / 3.6
+        v = ms(kmh)
         l0, l0_p = transition_length(5, H, v, a_lim), transition_length(3, H, v, a_lim)
         out.append(("freight_2axle", name, "Bloss", standard_curve(5, R, H, l0), kmh))
         out.append(("freight_2axle", name, "parabola", parabola(R, H, l0_p), kmh))
@@ -57,7 +58,7 @@ def cases(quick):
                 TransitionCurve(5, 1200.0, 0.075, l0, coefficients={5: a5, 4: a4, 3: a3}),
                 87.33))
     for name, R, H, a_lim, kmh in TABLE2[:2]:
-        v = kmh / 3.6
+        v = ms(kmh)
         l0, l0_p = transition_length(5, H, v, a_lim), transition_length(3, H, v, a_lim)
         for curve_name, curve in (("Bloss", standard_curve(5, R, H, l0)),
                                   ("parabola", parabola(R, H, l0_p))):
@@ -67,7 +68,7 @@ def cases(quick):
 
 def measures(vehicle, curve, kmh, track, settings):
     route = Route(curve, straight_length=50.0, arc_length=100.0, run_out=15.0)
-    r = simulate(route, builtin("vehicle", vehicle), builtin("track", track), kmh / 3.6,
+    r = simulate(route, builtin("vehicle", vehicle), builtin("track", track), ms(kmh),
                  settings=settings)
     s = r.summary
     out = dict(status=r.status, steps=s["steps"], wall=s["wall_time"])
@@ -88,7 +89,7 @@ def linear_critical_speeds(kmh=np.arange(10.0, 62.0, 4.0)):
     vehicle = load_vehicle(builtin("vehicle", "freight_2axle"))
     for name in TRACKS:
         modes = [hunting(m) for m in linear_scan(vehicle, load_track(builtin("track", name)),
-                                                  kmh / 3.6)]
+                                                  ms(kmh))]
         zeta = [m.damping_ratio for m in modes]
         print(f"{name}: linear critical speed {linear_critical_speed(kmh, zeta):.2f} km/h; "
               "damping ratio (frequency) of hunting at "

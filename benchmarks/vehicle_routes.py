@@ -17,6 +17,7 @@ from tcsim.geometry import Route, TransitionCurve, parabola, standard_curve
 from tcsim.model.parameters import builtin
 from tcsim.objectives import COMFORT_FILTERED, criterion_value
 from tcsim.simulate import simulate
+from tcsim.units import ms
 
 R, H = 1200.0, 0.075
 # (route, TC length [m], the parabola's own length [m], {optimum name: (study, A5, A4, A3)})
@@ -57,7 +58,7 @@ def main():
         for curve_name, curve in curves(l0, l0_parabola, optima).items():
             route = Route(curve, straight_length=50.0, arc_length=100.0, run_out=15.0)
             for kmh in speeds:
-                r = simulate(route, vehicle, track, kmh / 3.6)
+                r = simulate(route, vehicle, track, ms(kmh))
                 pct = criterion_value("PCT_standing", r, route)
                 qf1 = criterion_value("QF1", r, route, settings=COMFORT_FILTERED)
                 bloss.setdefault(kmh, (pct, qf1))

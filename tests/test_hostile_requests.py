@@ -65,7 +65,7 @@ def test_an_absurd_number_is_refused_naming_its_range(capsys, argv, message):
     (["--speed", "100", "--small-mm", "nan"], "expected a finite number"),
 ])
 def test_python_m_tcsim_stability_numbers_have_ranges_too(capsys, argv, message):
-    from tcsim.stability import main as stability_main
+    from tcsim.stability.__main__ import main as stability_main
     with pytest.raises(SystemExit) as info:
         stability_main([*argv, "--out", "x"])
     assert info.value.code == 2 and message in capsys.readouterr().err

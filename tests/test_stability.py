@@ -30,10 +30,10 @@ from tcsim.stability import (
     free_wheelsets,
     klingel_frequency,
     linear_critical_speed,
-    main,
     nonlinear_critical_speed,
     sustained_motion,
 )
+from tcsim.stability.__main__ import main
 
 VEHICLE = load_vehicle(builtin("vehicle", "freight_2axle"))
 TRACK = load_track(builtin("track", "flexible_discrete"))

@@ -8,8 +8,6 @@ from tcsim.study.schema import load_study
 
 TCSIM = Path(__file__).resolve().parents[1] / "tcsim"
 STUDIES = TCSIM.parent / "studies"
-# stability.py is being reworked on another branch; its four conversions move with that work
-NOT_YET = {"stability.py"}
 
 
 def test_one_metre_per_second_is_three_point_six_km_h():
@@ -21,7 +19,7 @@ def test_one_metre_per_second_is_three_point_six_km_h():
 def test_no_bare_factor_of_3_6_outside_the_units_helper():
     bare = re.compile(r"(?<![\w.])3\.6(?![\d])")
     found = [f"{path.relative_to(TCSIM)}:{n}" for path in sorted(TCSIM.rglob("*.py"))
-             if path.name != "units.py" and path.name not in NOT_YET
+             if path.name != "units.py"
              for n, line in enumerate(path.read_text(encoding="utf-8").splitlines(), 1)
              if bare.search(line.split("#")[0])]
     assert not found, f"km/h <-> m/s by hand (use tcsim.units): {', '.join(found)}"

@@ -156,27 +156,67 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_stability(args) -> int:
+    from tcsim import builtin, stability
+    from tcsim.geometry import standard_curve
     from tcsim.model.parameters import load_track, load_vehicle
-    from tcsim.stability import Arc, write_results
     from tcsim.study.folder import check_folder
-    speeds = _merged(args.speed, "--speed", key=lambda v: round(v, 6))
+    speeds = _merged(args.speed, "--speed")
+    length = stability.RUN_LENGTH if args.length is None else args.length
+    small = stability.SMALL_DISTURBANCE if args.small_mm is None else 1e-3 * args.small_mm
+    large = stability.LARGE_DISTURBANCE if args.large_mm is None else 1e-3 * args.large_mm
     if _too_large(args, "--speed values", len(speeds), LIMITS["--speed"]):
         return EXIT_BAD_INPUT
-    check_folder(Path(args.out))  # before the analysis, not after it
-    study = _single_route(args)
-    if study is None:
+    where = args.study or "tcsim stability"
+    shortest = 2 * stability.WINDOW + 10.0
+    problem = (f"--length: at least {shortest:g} m, got {length:g}" if not length >= shortest
+               else "--small-mm, --large-mm: need small < large" if not small < large
+               else "--speed: give at least one speed [km/h] (or a study: its speed)"
+               if not (speeds or args.study) else
+               "--vehicle, --track, --arc: a study names its own vehicle, track and arc; give "
+               "the study or these" if args.study and (args.vehicle or args.track or args.arc)
+               else None)
+    if problem:
+        print(f"{where}: {problem}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    if any(c.vehicle_path != study.vehicle_path or c.track_path != study.track_path
-           for c in study.cases):
-        print(f"notice: {args.study}: stability analyses the study's own vehicle "
-              f"({study.vehicle_path.name}) and track ({study.track_path.name}), not the "
-              "cases' own files (give a study of that vehicle and track for those)",
-              file=sys.stderr)
-    # the study's arc, entered through its initial transition curve
-    arc = None if args.straight_only else Arc(study.initial, study.route_data["cant_pivot"])
-    write_results(args.out, load_vehicle(study.vehicle_path), load_track(study.track_path),
-                  speeds or [kmh(study.speed)], nonlinear=not args.linear_only, arc=arc,
-                  progress=_print)
+    check_folder(Path(args.out))  # before the analysis, not after it
+    if args.study:
+        study = _single_route(args)
+        if study is None:
+            return EXIT_BAD_INPUT
+        if any(c.vehicle_path != study.vehicle_path or c.track_path != study.track_path
+               for c in study.cases):
+            print(f"notice: {args.study}: stability analyses the study's own vehicle "
+                  f"({study.vehicle_path.name}) and track ({study.track_path.name}), not the "
+                  "cases' own files (give a study of that vehicle and track for those)",
+                  file=sys.stderr)
+        vehicle, track = study.models()
+        # the study's arc, entered through its initial transition curve
+        arc = None if args.straight_only else stability.Arc(study.initial,
+                                                            study.route_data["cant_pivot"])
+        speeds = speeds or [kmh(study.speed)]
+    else:
+        files = {}
+        for kind, name in (("vehicle", args.vehicle or "freight_2axle"),
+                           ("track", args.track or "flexible_discrete")):
+            files[kind] = builtin.resolve(name, kind, Path.cwd())
+            if files[kind] is None:
+                print(f"{name}: no such {kind} file and no built-in {kind} of that name "
+                      f"(built-in: {', '.join(builtin.names(kind))})", file=sys.stderr)
+                return EXIT_BAD_INPUT
+        vehicle, track = load_vehicle(files["vehicle"]), load_track(files["track"])
+        arc = None
+        if args.arc and not args.straight_only:
+            radius, cant_mm, l0 = args.arc
+            if not (50 <= radius <= 1e5 and 1 <= l0 <= 2000  # the study keys' R and l0
+                    and 0 <= 1e-3 * cant_mm < 0.5 * vehicle.contact_distance):
+                print(f"{where}: --arc: need R_M in [50, 1e5], L0_M in [1, 2000] and 0 <= "
+                      f"CANT_MM < half the contact distance, got {radius:g} {cant_mm:g} "
+                      f"{l0:g}", file=sys.stderr)
+                return EXIT_BAD_INPUT
+            arc = stability.Arc(standard_curve(degree=5, R=radius, H=1e-3 * cant_mm, l0=l0))
+    stability.write_results(args.out, vehicle, track, speeds, nonlinear=not args.linear_only,
+                            length=length, small=small, large=large, arc=arc, progress=_print,
+                            linear_step_kmh=args.linear_step or stability.LINEAR_STEP_KMH)
     return 0
 
 
@@ -184,7 +224,7 @@ def cmd_compare(args) -> int:
     from tcsim.study.compare import COLUMNS, SPEED_COLUMNS, compare, format_rows, parse_curve
     from tcsim.study.study import MultiStudy
     specs = _merged(args.curve or ["initial"], "--curve")
-    args.speed = _merged(args.speed, "--speed", key=lambda v: round(v, 6))
+    args.speed = _merged(args.speed, "--speed")
     if (_too_large(args, "--speed values", len(args.speed), LIMITS["--speed"])
             or _too_large(args, "simulations (studies x curves x speeds)", len(args.studies)
                           * len(specs) * max(len(args.speed), 1), LIMITS["simulations"])):
@@ -465,22 +505,41 @@ def parser() -> argparse.ArgumentParser:
                        help=f"run more than {LIMITS['--points']} points each way")
     noise.set_defaults(func=cmd_noise)
 
-    stab = sub.add_parser("stability", help="critical speeds of the study's vehicle on its track",
+    stab = sub.add_parser("stability", help="critical speeds of a vehicle on its track",
                           description="Linear (eigenvalues about the steady centred motion on "
                           "straight track: hunting frequency, damping ratio, linear critical "
                           "speed) and nonlinear (sustained motion after a small and a large "
-                          "disturbance, nonlinear critical speed, on straight track and in the "
-                          "study's arc, entered through its initial transition curve) "
-                          "stability of the study's vehicle and track: stability.csv, "
-                          "stability.json, bifurcation.png and root_locus.png in --out (as "
-                          "python -m tcsim.stability).")
-    stab.add_argument("study", help="single-route study file (YAML) or built-in study name")
+                          "disturbance, nonlinear critical speed, on straight track and in an "
+                          "arc entered through a transition curve) stability of a study's "
+                          "vehicle and track (its arc: the study's, through its initial "
+                          "curve), or of --vehicle and --track (an arc: --arc): "
+                          "stability.csv, stability.json, bifurcation.png and root_locus.png "
+                          "in --out (python -m tcsim.stability is the same).")
+    stab.add_argument("study", nargs="?", help="single-route study file (YAML) or built-in "
+                      "study name (none: --vehicle, --track, --speed)")
     stab.add_argument("--speed", type=option_number("stability --speed"), action="append", metavar="KMH",
                       help="speed [km/h], repeatable (default: the study's speed)")
     stab.add_argument("--out", type=_path, required=True, help="output folder")
+    stab.add_argument("--vehicle", help="without a study: vehicle file or built-in name "
+                      "(default freight_2axle)")
+    stab.add_argument("--track", help="without a study: track file or built-in name (default "
+                      "flexible_discrete)")
+    stab.add_argument("--arc", type=float, nargs=3, metavar=("R_M", "CANT_MM", "L0_M"),
+                      help="without a study: also run in a circular arc of radius R_M and cant "
+                      "CANT_MM, entered through a Bloss transition curve of length L0_M")
+    stab.add_argument("--length", type=option_number("--length"),
+                      help="run per disturbance on the straight and in the arc [m] (default: "
+                      "tcsim.stability.RUN_LENGTH, 200 m)")
+    stab.add_argument("--small-mm", type=option_number("--small-mm"),
+                      help="small disturbance [mm] (default: SMALL_DISTURBANCE, 0.2 mm)")
+    stab.add_argument("--large-mm", type=option_number("--large-mm"),
+                      help="large disturbance [mm] (default: LARGE_DISTURBANCE, 5 mm)")
+    stab.add_argument("--linear-step", type=option_number("--linear-step"),
+                      help="speed step of the linear analysis [km/h] (default: "
+                      "LINEAR_STEP_KMH, 2.5 km/h)")
     stab.add_argument("--linear-only", action="store_true", help="no nonlinear runs")
     stab.add_argument("--straight-only", action="store_true",
-                      help="nonlinear runs on the straight only, not in the study's arc")
+                      help="nonlinear runs on the straight only, not in the arc")
     stab.add_argument("--force", action="store_true",
                       help=f"run more than {LIMITS['--speed']} speeds")
     stab.set_defaults(func=cmd_stability)

@@ -1,6 +1,5 @@
-"""The numbers of the command line (``tcsim`` and ``python -m tcsim.stability``), declared as
-the study keys are (tcsim.config.Key: type, default, text, unit, range), and their argparse
-type. Below the CLI, so that stability's own command line takes its ranges from here."""
+"""The numbers of the command line (``tcsim``), declared as the study keys are
+(tcsim.config.Key: type, default, text, unit, range), and their argparse type."""
 
 from __future__ import annotations
 
@@ -27,14 +26,14 @@ def _numbers():
         "--step": Key(float, 1e-3, "noise: step along the unit direction (coefficient units)",
                       "", 1e-9, 0.1),
         "--points": Key(int, 4, "noise: steps each way", "", 2, 1000),
-        # python -m tcsim.stability
-        "--length": Key(float, 200.0, "stability: run per disturbance", "m", 0.0, 1e4,
+        # stability's (their defaults are tcsim.stability's own)
+        "--length": Key(float, None, "stability: run per disturbance", "m", 0.0, 1e4,
                         lo_open=True),
-        "--linear-step": Key(float, 2.5, "stability: speed step of the linear analysis",
+        "--linear-step": Key(float, None, "stability: speed step of the linear analysis",
                              "km/h", 0.1, 50.0),
-        "--small-mm": Key(float, 0.2, "stability: small disturbance", "mm", 0.0, 20.0,
+        "--small-mm": Key(float, None, "stability: small disturbance", "mm", 0.0, 20.0,
                           lo_open=True),
-        "--large-mm": Key(float, 5.0, "stability: large disturbance", "mm", 0.0, 20.0,
+        "--large-mm": Key(float, None, "stability: large disturbance", "mm", 0.0, 20.0,
                           lo_open=True),
     }
 
