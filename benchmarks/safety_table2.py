@@ -17,9 +17,8 @@ import json
 import sys
 from pathlib import Path
 
-from tcsim.study.results import write_csv
-
 from tcsim import timeseries
+from tcsim.csvfile import write_csv
 from tcsim.model.parameters import load_vehicle
 from tcsim.safety import safety_indicators
 

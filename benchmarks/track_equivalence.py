@@ -22,9 +22,9 @@ masses); the massless track with DOPRI5's largest step at --max-step (the design
 import argparse
 
 import numpy as np
-from tcsim.study.results import write_csv
 from vehicle_routes import ROUTES as DESIGN_ROUTES
 
+from tcsim.csvfile import write_csv
 from tcsim.geometry import Route, TransitionCurve, parabola, standard_curve, transition_length
 from tcsim.model.parameters import builtin, load_track, load_vehicle
 from tcsim.objectives import COMFORT_FILTERED, criterion_value

@@ -11,8 +11,7 @@ Prints one row per route, curve and speed, with each curve's ratio to Bloss at t
 
 import argparse
 
-from tcsim.study.results import write_csv
-
+from tcsim.csvfile import write_csv
 from tcsim.geometry import Route, TransitionCurve, parabola, standard_curve
 from tcsim.model.parameters import builtin
 from tcsim.objectives import COMFORT_FILTERED, criterion_value
