@@ -46,6 +46,7 @@ CONSTANTS = {
 POSTURES = tuple(CONSTANTS)
 WINDOW = 1.0      # s, the standard's mean and jerk base
 LOOKBACK = 1.6    # s, the evaluation interval's extension before t1 (jerk, roll) / after t2 (y'')
+FOLLOW = LOOKBACK + 0.5 * WINDOW  # s, how long past t2 a run must go for P_CT (y'' 1 s means)
 
 
 def pct_terms(lateral_acceleration, lateral_jerk, roll_velocity, posture="standing"):

@@ -53,6 +53,9 @@ OBJECTIVE_KEYS = {
     "filter_order": Key(int, 4, "Butterworth order (applied forward and backward)", "", 1, 10),
 }
 _DEFAULT = defaults(OBJECTIVE_KEYS)
+# the criterion's stretch (a study's objective.beyond_tc; see qf_stretch)
+BEYOND_TC = Key(float, None, "QF stretch: the TC and this much of the arc (0: the TC alone); "
+                "null: the paper's TC + 100 m", "m", 0.0, 1e4, nullable=True)
 
 
 @dataclass(frozen=True)

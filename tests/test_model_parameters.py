@@ -98,9 +98,15 @@ def test_a_changed_base_changes_the_study_fingerprint(tmp_path):
 
     from tcsim.study.schema import load_study
     from tcsim.study.study import _digest
-    # files that extend nothing keep the plain sha256 of their bytes (older journals stay valid)
+    # files that extend nothing keep the plain sha256 of their bytes, a vehicle's service
+    # section left out (older journals stay valid; test_study_fleet checks the fingerprints)
     for path in builtin("vehicle", "freight_2axle").parents[1].glob("*_models/*.yaml"):
-        assert _digest(path, path.parent.name.split("_")[0]) == hashlib.sha256(path.read_bytes()).hexdigest()
+        text = path.read_bytes()
+        if path.parent.name == "vehicle_models":
+            assert text.count(b"\nservice:\n") == 1 and text.rstrip().endswith(b"max_speed_kmh: "
+                                                                         + text.split()[-1])
+            text = text[:text.index(b"service:\n")]
+        assert _digest(path, path.parent.name.split("_")[0]) == hashlib.sha256(text).hexdigest()
     data = _vehicle_dict()
     (tmp_path / "base.yaml").write_text(yaml.safe_dump(data))
     (tmp_path / "car.yaml").write_text("extends: base.yaml\ncontact: {gauge_m: 1.44}\n")

@@ -60,3 +60,9 @@ running_safety:
   # alpha of the track-shift force limit alpha (10 + P0/3) kN (Prud'homme, EN 14363): 0.85 for
   # freight wagons, 1.0 for locomotives and passenger coaches.
   track_shift_alpha: 0.85
+service:
+  # [chosen] Not in Table 1 (the paper's car is one of average parameters). The paper runs it
+  # at up to 130.24 km/h (Table 2, a_lim = 0.6 m/s^2 on R = 1200 m, H = 75 mm), above the
+  # 100 km/h (S) and 120 km/h (SS) for which UIC two-axle wagons are cleared; 135 km/h keeps
+  # every run of the paper and refuses the car at passenger-train speeds beyond them.
+  max_speed_kmh: 135

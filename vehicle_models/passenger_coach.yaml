@@ -95,3 +95,6 @@ contact:
 running_safety:
   # EN 14363: alpha = 1.0 for passenger coaches (0.85 is for freight wagons)
   track_shift_alpha: 1.0
+service:
+  # [MB*] the benchmark runs vehicle 1 at up to 55 m/s (198 km/h) on its straight track case
+  max_speed_kmh: 198

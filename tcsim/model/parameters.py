@@ -17,6 +17,7 @@ from tcsim.config import ConfigError, Key
 from tcsim.contact.layout import INCLINATIONS, MEASURING_CIRCLE_FROM_BACK
 from tcsim.contact.profiles import BUILTIN as BUILTIN_PROFILES
 from tcsim.contact.profiles import named_profile
+from tcsim.units import ms
 
 # Plausible ranges: wide enough for any two-axle or bogie vehicle and discrete track an engineer
 # would model (light railcars to heavy freight, narrow to broad gauge), narrow enough to refuse a
@@ -159,6 +160,11 @@ VEHICLE = {
                                     "kN; EN 14363: 0.85 for wagons, 1 for others", "-", 0.5,
                                     1.5),
     },
+    "service": {
+        "max_speed_kmh": Key(float, None, "maximum service speed the running gear is built "
+                             "for: a study refuses to run the vehicle faster; null: none "
+                             "declared", "km/h", 5.0, 500.0, nullable=True),
+    },
 }
 # the running circles lie 70 mm outside the flange backs (EN 13715): s0 within this of that
 _CONTACT_DISTANCE_TOLERANCE = 0.05  # m
@@ -266,6 +272,7 @@ class VehicleParameters:
     shear_modulus: float                 # G [Pa]
     poisson_ratio: float                 # nu [-]
     track_shift_alpha: float = 1.0       # alpha of Prud'homme's limit alpha (10 + P0/3) kN
+    max_speed: float | None = None       # maximum service speed [m/s]; None: not declared
     source: str = ""
     bogie: BogieParameters | None = None
     secondary: SecondaryParameters | None = None
@@ -457,6 +464,8 @@ def load_vehicle(path_or_dict) -> VehicleParameters:
         shear_modulus=1e9 * c["shear_modulus_GPa"],
         poisson_ratio=c["poisson_ratio"],
         track_shift_alpha=d["running_safety"]["track_shift_alpha"],
+        max_speed=(ms(d["service"]["max_speed_kmh"]) if d["service"]["max_speed_kmh"]
+                   is not None else None),
         source=_source(origin, source),
         bogie=bogie, secondary=secondary,
     )

@@ -9,24 +9,34 @@ criterion of one evaluation is the weighted mean of the cases' values or their m
 (``objective.aggregate``). A case that derails or fails makes the whole evaluation fail: a
 curve is a design only if every train it is meant for passes it.
 
+A fleet (tcsim.study.fleet) mixes vehicles at their own speeds: a case may give its own
+``criterion`` (and ``objective`` options of the QF criteria) or ``none`` (it enters no
+aggregate: only its conditions count), and ``safety``, its runs' EN 14363 indicators as
+conditions of the moving penalty (each condition's worst case counts). A case above its
+vehicle's ``service.max_speed_kmh`` is refused.
+
     cases:
       - {speed_kmh: 80}
       - {speed_kmh: 87.33, weight: 2}
       - {a_lim: 0.6, vehicle: my_car.yaml}
+      - {speed_kmh: 140, vehicle: passenger_coach, criterion: PCT_standing}
+      - {speed_kmh: 60, criterion: none, safety: true}
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 
 from tcsim import builtin, geometry
 from tcsim.config import NAME_CHARACTERS, Key, brief, check, name_problem, range_text
+from tcsim.objectives import BEYOND_TC, NAMED_CRITERIA, OBJECTIVE_KEYS
 from tcsim.units import kmh, ms
 
 AGGREGATES = ("mean", "max")
+NO_CRITERION = "none"  # a case's criterion: it enters no aggregate, only its conditions count
 MAX_CASES = 10_000  # cases of a study
 # plausible speeds of a railway vehicle [km/h]: a route's and a case's speed_kmh, --speed
 SPEED_KMH = (2.0, 430.0)
@@ -43,27 +53,54 @@ CASE_KEYS = {
     "track": Key(str, None, "the case's track file or a built-in name; null: the study's",
                  nullable=True),
     "weight": Key(float, 1.0, "weight in the mean (aggregate: mean)", "-", 0.0, 1e6),
+    "criterion": Key((*NAMED_CRITERIA, NO_CRITERION), None, "the case's own criterion (e.g. "
+                     "P_CT for a coach, QF1 for a freight car); none: the case enters no "
+                     "aggregate, only its conditions (safety) count; null: the study's",
+                     nullable=True),
+    # the study's objective options a case may set for itself (null: the study's)
+    "objective": {key: replace(spec, default=None, nullable=True,
+                               doc=f"{spec.doc}; null: the study's objective.{key}")
+                  for key, spec in {**OBJECTIVE_KEYS, "beyond_tc": BEYOND_TC}.items()},
+    "safety": Key(bool, None, "EN 14363 running safety (Y/Q, track shift force, wheel "
+                  "unloading) as conditions of this case's runs; null: conditions.safety",
+                  nullable=True),
 }
 
 
 @dataclass(frozen=True)
 class Case:
-    """One running condition of a robust objective: speed [m/s], vehicle and track files, and
-    the weight of its value in the mean."""
+    """One running condition of a robust objective: speed [m/s], vehicle and track files, the
+    weight of its value in the mean, and where the case sets them its own criterion (``none``:
+    it only constrains), that criterion's options ({key of objective: value}) and whether its
+    runs' running safety is a condition (None: the study's settings)."""
 
     name: str
     speed: float
     vehicle_path: Path
     track_path: Path
     weight: float = 1.0
+    criterion: str | None = None
+    options: dict = field(default_factory=dict)
+    safety: bool | None = None
 
     @property
     def speed_kmh(self) -> float:
         return kmh(self.speed)
 
+    @property
+    def counts(self) -> bool:
+        """The case's value enters the aggregate (it has a criterion)."""
+        return self.criterion != NO_CRITERION
+
     def to_dict(self) -> dict:
-        return {"name": self.name, "speed_kmh": self.speed_kmh, "weight": self.weight,
-                "vehicle": str(self.vehicle_path), "track": str(self.track_path)}
+        out = {"name": self.name, "speed_kmh": self.speed_kmh, "weight": self.weight,
+               "vehicle": str(self.vehicle_path), "track": str(self.track_path)}
+        # the fleet keys only where set: a study without them keeps its fingerprint
+        for key, value in (("criterion", self.criterion), ("objective", self.options),
+                           ("safety", self.safety)):
+            if value not in (None, {}):
+                out[key] = value
+        return out
 
 
 def aggregate(values, weights, how: str) -> float:
@@ -122,9 +159,15 @@ def parse_cases(items, route: dict, files: dict, where, problems) -> list:
                              "of the weights)"))
             continue
         names.add(name.casefold())
-        cases.append(Case(name, speed, paths["vehicle"], paths["track"], c["weight"]))
-    if cases and len(cases) == len(items) and sum(c.weight for c in cases) <= 0:
-        problems.append((file, "cases", "every weight is 0: at least one case must count"))
+        options = {k: v for k, v in c["objective"].items() if v is not None}
+        cases.append(Case(name, speed, paths["vehicle"], paths["track"], c["weight"],
+                          c["criterion"], options, c["safety"]))
+    if cases and len(cases) == len(items):
+        if not any(c.counts for c in cases):
+            problems.append((file, "cases", f"every case's criterion is {NO_CRITERION}: at "
+                             "least one case must give the value the optimizer minimizes"))
+        elif sum(c.weight for c in cases if c.counts) <= 0:
+            problems.append((file, "cases", "every weight is 0: at least one case must count"))
     return cases
 
 

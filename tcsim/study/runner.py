@@ -46,7 +46,7 @@ from tcsim.atomic import atomic_path, write_atomic
 from tcsim.objectives import criterion_value, qf_stretch
 from tcsim.optimize import geometry_violations, key_of, minimize_with_penalty
 from tcsim.safety import safety_violations
-from tcsim.study import cluster, criteria, page, plots, report
+from tcsim.study import cluster, criteria, fleet, page, plots, report
 from tcsim.study.cases import Case, aggregate
 from tcsim.study.errors import StudyError
 from tcsim.study.journal import CASES_FILENAME, FILENAME, Journal, check_journal, dumps
@@ -250,14 +250,16 @@ class StudyRun:
         d = geometry.free_parameters(parabola, 1) - self.x0
         return d if np.linalg.norm(d) > 0 else None
 
-    def quality(self, result, route) -> tuple:
-        """(criterion value or None, status, reason) of a SimulationResult."""
+    def quality(self, result, route, case=None) -> tuple:
+        """(criterion value or None, status, reason) of a SimulationResult (in a case: with its
+        own criterion; a case without one has the value None)."""
         status, reason = result.status, result.reason
         derailment_counts = self.study.data["conditions"]["derailment"]
+        criterion, options = self.study.criterion_of(case)
         if status == "ok" or (status == "derailed" and not derailment_counts):
             try:
-                qf = criterion_value(self.study.criterion, result.timeseries, route,
-                                     **self.study.criterion_options())
+                qf = None if criterion is None else criterion_value(
+                    criterion, result.timeseries, route, **options)
                 return qf, "ok", reason if status == "ok" else f"derailed, counted: {reason}"
             except ValueError as exc:
                 return None, "failed", f"quality function: {exc}"
@@ -346,12 +348,12 @@ class StudyRun:
                 for future in as_completed(futures):
                     case, result, wall = future.result()
                     self.simulations += 1
-                    yield case, self.quality(result, route), result, route, wall
+                    yield case, self.quality(result, route, case), result, route, wall
             return
         for case in cases:
             case, result, wall = run(case)
             self.simulations += 1
-            yield case, self.quality(result, route), result, route, wall
+            yield case, self.quality(result, route, case), result, route, wall
 
     def reference_run(self, label: str, curve, folder=None, reuse: bool = True) -> dict:
         """Simulate a curve into ``folder`` (default runs/<label>/ of the output folder; with
@@ -429,12 +431,12 @@ class StudyRun:
     def run_info(self, label, curve, case, route, qf, status, reason, wall, result) -> dict:
         """run.json of one simulation of a curve."""
         info = {"label": label, **geometry.curve_record(curve), "QF": qf, "status": status,
-                "reason": reason, "criterion": self.study.criterion,
+                "reason": reason, "criterion": self.study.criterion_of(case)[0],
                 "objective": self.study.objective_settings().to_dict(),
                 "qf_stretch": list(self.stretch(route)), "tc": [route.tc_start, route.tc_end],
                 "speed": case.speed, "route": self.route_arguments(),
                 "wall_time": wall, "study": self.fingerprint,
-                "safety_conditions": self.safety_conditions(result)}
+                "safety_conditions": self.safety_conditions(result, case)}
         if case.name:
             info["case"] = case.name
         return info
@@ -444,7 +446,8 @@ class StudyRun:
         status, and the reference case (the one nearest the route's speed) whose time series
         the figures show."""
         record = self.aggregate_record(infos)
-        reference = min(self.cases, key=lambda c: abs(c.speed - self.study.speed)).name
+        reference = min((c for c in self.cases if c.counts),
+                        key=lambda c: abs(c.speed - self.study.speed)).name
         info = dict(infos[reference], label=label, QF=record["QF"], status=record["status"],
                     reason=record["reason"], speed=self.study.speed,
                     wall_time=sum(i["wall_time"] for i in infos.values()),
@@ -468,17 +471,19 @@ class StudyRun:
                 return {"QF": None, "status": rec["status"],
                         "reason": f"case {case.name}: {rec['reason']}",
                         "cases": {c.name: by_case[c.name]["QF"] for c in self.cases}}
-        values = [by_case[c.name]["QF"] for c in self.cases]
+        counting = [c for c in self.cases if c.counts]  # a case without criterion constrains
+        values = [by_case[c.name]["QF"] for c in counting]
         scales = [1.0] * len(values)
         if self.study.data["objective"]["relative"]:  # the initial curve's (itself: 1)
-            reference = self.case_reference or dict(zip((c.name for c in self.cases), values))
-            scales = [reference[c.name] for c in self.cases]
+            reference = self.case_reference or {c.name: by_case[c.name]["QF"] for c in counting}
+            scales = [reference[c.name] for c in counting]
             if not all(scale and scale > 0 for scale in scales):
                 return {"QF": None, "status": "failed", "reason": "relative: the initial "
                         "curve's value is not positive in every case", "cases": {}}
-        out = {"QF": aggregate(np.divide(values, scales), [c.weight for c in self.cases],
+        out = {"QF": aggregate(np.divide(values, scales), [c.weight for c in counting],
                                self.study.data["objective"]["aggregate"]),
-               "status": "ok", "reason": "", "cases": dict(zip((c.name for c in self.cases), values))}
+               "status": "ok", "reason": "", "cases": {c.name: by_case[c.name]["QF"]
+                                                       for c in self.cases}}
         conditions = [by_case[c.name].get("constraints", by_case[c.name].get("safety_conditions"))
                       for c in self.cases]
         if any(conditions):  # the worst case's violation of each condition
@@ -528,7 +533,7 @@ class StudyRun:
         [(_, (qf, status, reason), result, _, _)] = self.simulate_cases(
             curve, [self._case_of_study()])
         return {"QF": qf, "status": status, "reason": reason,
-                "constraints": self.safety_conditions(result)}
+                "constraints": self.safety_conditions(result, self._case_of_study())}
 
     def evaluate_cases(self, x) -> dict:
         """The cases of one evaluation: those in the case journal are reused, the others
@@ -540,15 +545,18 @@ class StudyRun:
         for case, (qf, status, reason), result, _, wall in self.simulate_cases(self.curve(x), todo):
             rec = {"params": list(key), "case": case.name, "speed_kmh": case.speed_kmh,
                    "QF": qf, "status": status, "reason": reason,
-                   "constraints": self.safety_conditions(result), "wall_time": wall}
+                   "constraints": self.safety_conditions(result, case), "wall_time": wall}
             if self.case_journal is not None:
                 self.case_journal.append(rec)
             self.case_records[(key, case.name)] = done[case.name] = rec
         return dict(self.aggregate_record(done), wall_time=time.perf_counter() - start)
 
-    def safety_conditions(self, result) -> dict | None:
-        """The run's EN 14363 indicators as conditions (conditions.safety), else None."""
-        if not self.study.data["conditions"]["safety"] or "YQ_max" not in result.summary:
+    def safety_conditions(self, result, case=None) -> dict | None:
+        """The run's EN 14363 indicators as conditions (the case's safety, else
+        conditions.safety), else None."""
+        wanted = case.safety if case is not None and case.safety is not None else \
+            self.study.data["conditions"]["safety"]
+        if not wanted or "YQ_max" not in result.summary:
             return None
         return safety_violations(result.summary)
 
@@ -598,13 +606,36 @@ class StudyRun:
         from tcsim.simulate import SimulationSettings, run_span
         settings = SimulationSettings.from_dict(_settings(self.study, False))
         for label, curve in (("initial", self.study.initial), ("parabola", self.study.parabola())):
-            for case in self.cases or [self._case_of_study()]:
+            for n, case in enumerate(self.cases or [self._case_of_study()], 1):
+                route = self.study.route(curve, self.s0)
                 try:
-                    run_span(self.study.route(curve, self.s0), self._models(case)[0], settings)
+                    _, s_end = run_span(route, self._models(case)[0], settings)
                 except ValueError as exc:
                     raise StudyError([(str(self.study.path), "route / simulation",
                                        f"the {label} curve's run{_of_case(case)}: {exc}")]
                                      ) from None
+                self.check_criterion(route, s_end, case, n)
+
+    def check_criterion(self, route, s_end, case, n):
+        """Refuse a case whose vehicle's run cannot give its criterion: P_CT needs the car
+        body FOLLOW seconds past the TC's end (EN 12299), which the run of a vehicle whose
+        leading wheelset leaves the route first (or that stops at the QF stretch's end plus
+        simulation.end_margin) does not reach."""
+        from tcsim.comfort import FOLLOW
+        criterion = self.study.criterion_of(case)[0]
+        need = route.tc_end + FOLLOW * case.speed
+        if criterion is None or not criterion.startswith("PCT") or s_end >= need - 1e-6:
+            return
+        key = f"cases[{n}].criterion" if case.criterion else "objective.criterion"
+        raise StudyError([(str(self.study.path), key, f"the vehicle "
+                           f"{case.vehicle_path.stem} cannot give {criterion}{_of_case(case)}: "
+                           f"EN 12299 follows the car body {FOLLOW:g} s past the TC's end, to "
+                           f"s = {need:.1f} m, but its run on this route ends at s = "
+                           f"{s_end:.1f} m (its leading wheelset "
+                           f"{self._models(case)[0].semi_wheelbase:.2f} m ahead of the body's "
+                           "centre; the run stops simulation.end_margin past the QF stretch): "
+                           f"set simulation.end_s to {need:.1f} m or more with route.run_out "
+                           "long enough, or choose another criterion")])
 
     def run(self) -> StudyResult:
         self.check_runs()
@@ -734,7 +765,9 @@ class StudyRun:
                     "wall_time", best["wall_time"])
             write_atomic(self.out / "best.json", dumps(best) + "\n")
             figures = plots.figures(runs, records, best if best["admissible"] else None)
-            if self.cases:
+            if fleet.is_fleet(self.cases):  # vehicles of their own: a band for each
+                figures.update(fleet.band(self, best_curve))
+            elif self.cases:
                 figures.update(self.band(best_curve))
             plots.save(figures, self.out / plots.FOLDER)
             page.write_study_page(self.out)

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from tcsim import builtin, config, geometry
 from tcsim.config import ArgumentError, ConfigError, Key
-from tcsim.objectives import NAMED_CRITERIA, OBJECTIVE_KEYS
+from tcsim.objectives import BEYOND_TC, NAMED_CRITERIA, OBJECTIVE_KEYS
 from tcsim.optimize import (
     CONDITION_KEYS,
     PENALTY_KEYS,
@@ -106,18 +106,20 @@ SCHEMA = {
                          "for standing or seated passengers (measure, differentiation and "
                          "filter apply to QF1, QF2 and ACC; beyond_tc to those as well)"),
         **OBJECTIVE_KEYS,
-        "beyond_tc": Key(float, None, "QF stretch: the TC and this much of the arc (0: the TC "
-                         "alone); null: the paper's TC + 100 m", "m", 0.0, 1e4, nullable=True),
+        "beyond_tc": BEYOND_TC,
         "aggregate": Key(AGGREGATES, "mean", "with cases: the evaluation's criterion is the "
-                         "weighted mean of the cases' values or their maximum"),
+                         "weighted mean of the cases' values or their maximum (cases of "
+                         "criterion none left out)"),
         "relative": Key(bool, False, "with cases: each case's value divided by the initial "
                         "curve's in that case before aggregating (max: a value below 1 is "
                         "better than the initial curve in every case)"),
     },
-    "cases": Key(list, None, "running conditions a curve is judged under (robust design): "
-                 "each a mapping with speed_kmh [km/h] or a_lim [m/s^2], optionally name, "
-                 "vehicle, track (files or built-in names) and weight; the TC's length stays the "
-                 "route's; null: the route's own speed only", nullable=True),
+    "cases": Key(list, None, "running conditions a curve is judged under (robust design, a "
+                 "fleet): each a mapping with speed_kmh [km/h] or a_lim [m/s^2], optionally "
+                 "name, vehicle, track (files or built-in names), weight, its own criterion "
+                 "(none: only its conditions count), objective options and safety (the table "
+                 "below); the TC's length stays the route's; null: the route's own speed only",
+                 nullable=True),
     "conditions": {
         "idz": Key((1, 2), 1, "IDZ=1 normalization; IDZ=2 also tangency at both ends"),
         **CONDITION_KEYS,
@@ -152,6 +154,7 @@ SCHEMA = {
 def reference(kinds=("study", "vehicle", "track")) -> str:
     """The key reference of study, vehicle and track files (Markdown; docs/keys.md)."""
     from tcsim.model.parameters import TRACK, VEHICLE
+    from tcsim.study.cases import CASE_KEYS
     tables = {"study": ("Study files (studies/)", SCHEMA),
               "vehicle": ("Vehicle files (vehicle_models/)", VEHICLE),
               "track": ("Track files (track_models/)", TRACK)}
@@ -161,8 +164,11 @@ def reference(kinds=("study", "vehicle", "track")) -> str:
             "the files. Every file may `extends:` another (relative to itself, or a built-in "
             "file's name): mappings merge key by key. A track of type rigid has no vertical "
             "and lateral sections; one of type massless has no mass_kg in them.", ""]
-    return "\n".join(head) + "\n" + config.markdown(
-        {tables[k][0]: tables[k][1] for k in kinds})
+    chosen = {tables[k][0]: tables[k][1] for k in kinds}
+    if "study" in kinds:  # a study file's cases: list, each item a mapping of these keys
+        chosen = {**dict(list(chosen.items())[:1]),
+                  "A case of a study's cases: list": CASE_KEYS, **dict(list(chosen.items())[1:])}
+    return "\n".join(head) + "\n" + config.markdown(chosen)
 
 
 _REPLACED_WHOLE = {"route.initial_curve", "studies"}  # never merged key by key
@@ -269,6 +275,12 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
     if len(problems) > n_before:
         return None
     cases = _cases(d, files, where, problems, warnings, origin)
+    if not cases:  # the route's own speed is a run (with cases: only the TC's design speed)
+        _check_speed(files["vehicle"], speed, config.blame(str(path), where, "route.speed_kmh",
+                     "vehicle"), "route.speed_kmh", problems)
+    if len(problems) > n_before:
+        return None
+    unset = _viennese_height(d, files, cases, origin, where, problems)
     if len(problems) > n_before:
         return None
     l0 = _length(r, speed, where, problems, warnings)
@@ -301,7 +313,29 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
     out = Path(output) if output else Path(d["output"] or Path("output") / d["name"])
     d["output"] = str(out)
     return Study(d["name"], path, d, speed, l0, out, files["vehicle"], files["track"], initial,
-                 warnings, cases, start)
+                 warnings, cases, start, unset)
+
+
+def _viennese_height(d, files, cases, origin, where, problems) -> dict:
+    """{key: why it must be given} of the route's Viennese-bend height in a fleet study whose
+    vehicles' centres of gravity differ and which does not give it (the default, Table 1's car
+    body, is then no one's in particular); a problem if the study uses the bend itself."""
+    from tcsim.model.parameters import load_vehicle
+    key = "route.viennese_cg_height_m"
+    if key in origin or not cases:
+        return {}
+    vehicles = sorted({c.vehicle_path for c in cases})
+    heights = {v: load_vehicle(v).body_height + load_vehicle(v).rolling_radius for v in vehicles}
+    if len(set(heights.values())) < 2:
+        return {}
+    why = ("missing: the Viennese bend is designed for one centre of gravity, and the cases' "
+           "vehicles have their own (" + ", ".join(f"{Path(v).stem} {h:.2f} m" for v, h in
+                                                  heights.items())
+           + " over the track plane): give the height the bend is for")
+    used = d["route"]["initial_curve"] == "viennese" or "viennese" in d["band_curves"]
+    if used:
+        problems.append((where("cases"), key, why))
+    return {key: why}
 
 
 def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
@@ -315,12 +349,32 @@ def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
                                  "without cases: (it combines the cases' values)"))
         return []
     cases = parse_cases(d["cases"], d["route"], files, where, problems)
+    n_before = len(problems)
     for kind, loader_files in (("vehicle", {c.vehicle_path for c in cases}),
                                ("track", {c.track_path for c in cases})):
         for file in sorted(loader_files - {files[kind]}):
             _check_models({kind: file}, problems)
+    if len(problems) == n_before:
+        for n, case in enumerate(cases, 1):
+            _check_speed(case.vehicle_path, case.speed, where("cases"), f"cases[{n}]", problems)
+            criterion = case.criterion or d["objective"]["criterion"]
+            if case.options and not criterion.startswith("QF") and criterion != "ACC":
+                problems.append((where("cases"), f"cases[{n}].objective", f"options of "
+                                 f"QF1, QF2 and ACC; the case's criterion {criterion} has none "
+                                 "(P_CT's signals and interval are EN 12299's)"))
     d["cases"] = [c.to_dict() for c in cases]
     return cases
+
+
+def _check_speed(vehicle_file, speed, file, key, problems):
+    """A run of the vehicle at the speed [m/s] is refused above its maximum service speed."""
+    from tcsim.model.parameters import load_vehicle
+    limit = load_vehicle(vehicle_file).max_speed
+    if limit is not None and speed > limit * (1 + 1e-9):
+        problems.append((file, key, f"{kmh(speed):.4g} km/h is above the maximum service speed "
+                         f"of the vehicle {Path(vehicle_file).name} ({kmh(limit):g} km/h, its "
+                         "service.max_speed_kmh): its running gear is not built for it; run "
+                         "it slower or give the case a vehicle built for that speed"))
 
 
 def _route_from_ifc(r: dict, where, warnings, problems):

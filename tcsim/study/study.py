@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 from dataclasses import dataclass, field, fields
 from pathlib import Path
 
@@ -17,15 +18,20 @@ from tcsim.objectives import ObjectiveSettings
 from tcsim.optimize import Conditions, PenaltySettings
 from tcsim.simulate import SimulationSettings
 from tcsim.study import runner
-from tcsim.study.errors import callable_argument, count_argument, path_argument
+from tcsim.study.cases import NO_CRITERION
+from tcsim.study.errors import StudyError, callable_argument, count_argument, path_argument
+
+# a vehicle file's top-level section that decides no run (only which speeds a study may ask
+# for): left out of the digest, so that journals of files written before it stay valid
+_NOT_DIGESTED = re.compile(rb"^service:[^\n]*\n(?:(?:[ #][^\n]*)?\n)*", re.MULTILINE)
 
 
 def _digest(path: Path, kind: str) -> str:
-    """sha256 of a parameter file's bytes and, after them, of each file it extends."""
-    chain = parameter_files(path, kind)
-    h = hashlib.sha256(chain[0].read_bytes())
-    for base in chain[1:]:
-        h.update(base.read_bytes())
+    """sha256 of a parameter file's bytes and, after them, of each file it extends (a
+    vehicle file's service section left out)."""
+    h = hashlib.sha256()
+    for file in parameter_files(path, kind):
+        h.update(_NOT_DIGESTED.sub(b"", file.read_bytes()))
     return h.hexdigest()
 
 
@@ -49,6 +55,9 @@ class Study:
     cases: list = field(default_factory=list)  # tcsim.study.cases.Case; []: the route's speed
     # the polynomial the optimizer starts from: the initial curve, or the one nearest a family
     start: geometry.TransitionCurve | None = None
+    # {dotted key: why it must be given} of a setting the study left to a default that does
+    # not fit it (a fleet's Viennese-bend height): asking for what needs it raises StudyError
+    unset: dict = field(default_factory=dict)
 
     def __post_init__(self):
         if self.start is None:
@@ -69,13 +78,23 @@ class Study:
     def criterion_options(self) -> dict:
         """Keyword options of tcsim.objectives.criterion_value for the study's criterion (P_CT
         has none: its signals and interval are the standard's)."""
-        if self.criterion.startswith("PCT"):
-            return {}
-        return {"settings": self.objective_settings(),
-                "beyond_tc": self.data["objective"]["beyond_tc"]}
+        return self.criterion_of()[1]
 
-    def objective_settings(self) -> ObjectiveSettings:
-        o = self.data["objective"]
+    def criterion_of(self, case=None) -> tuple:
+        """(criterion name, keyword options of tcsim.objectives.criterion_value) of a case
+        (tcsim.study.cases.Case; None: the study's own): the case's own criterion and options
+        where it sets them, else the study's; (None, {}) for a case that only constrains."""
+        name = (case.criterion if case is not None and case.criterion else self.criterion)
+        if name == NO_CRITERION:
+            return None, {}
+        if name.startswith("PCT"):
+            return name, {}
+        o = dict(self.data["objective"], **(case.options if case is not None else {}))
+        return name, {"settings": self.objective_settings(o), "beyond_tc": o["beyond_tc"]}
+
+    def objective_settings(self, objective=None) -> ObjectiveSettings:
+        """The ObjectiveSettings of the study's objective section (or of ``objective``)."""
+        o = objective or self.data["objective"]
         return ObjectiveSettings(**{f.name: o[f.name] for f in fields(ObjectiveSettings)})
 
     def conditions(self) -> Conditions:
@@ -96,6 +115,9 @@ class Study:
         """A family's curve (tcsim.geometry.families) at its own length from (4.4)-(4.5), with
         the multiplier of its cant ramp; the Viennese bend with route.viennese_cg_height_m."""
         r = self.route_data
+        key = "route.viennese_cg_height_m"
+        if name == "viennese" and key in self.unset:
+            raise StudyError([(str(self.path), key, self.unset[key])])
         l0 = geometry.transition_length(name, r["cant"], self.speed, r["a_lim"], r["f"], r["psi"])
         return geometry.family_curve(name, r["R"], r["cant"], l0, r["viennese_cg_height_m"]
                                      if name == "viennese" else None)
