@@ -132,20 +132,25 @@ class Evaluator:
         return Case("", self.study.speed, self.study.vehicle_path, self.study.track_path)
 
     # -- one simulation ---------------------------------------------------------------------
-    def quality(self, result, route) -> tuple:
-        """(criterion value or None, status, reason) of a SimulationResult."""
+    def quality(self, result, route, case=None) -> tuple:
+        """(criterion value or None, status, reason) of a SimulationResult (in a case: with its
+        own criterion; a case without one has the value None)."""
         status, reason = result.status, result.reason
+        criterion = self.study.criterion_for(case)
         if status == "ok" or (status == "derailed" and not self.study.conditions.derailment):
             try:
-                qf = self.study.objective.value(result.timeseries, route)
+                qf = None if criterion is None else criterion.value(result.timeseries, route)
                 return qf, "ok", reason if status == "ok" else f"derailed, counted: {reason}"
             except ValueError as exc:
                 return None, "failed", f"quality function: {exc}"
         return None, status, reason
 
-    def safety_conditions(self, result) -> dict | None:
-        """The run's EN 14363 indicators as conditions (conditions.safety), else None."""
-        if not self.study.conditions.safety or "YQ_max" not in result.summary:
+    def safety_conditions(self, result, case=None) -> dict | None:
+        """The run's EN 14363 indicators as conditions (the case's safety, else
+        conditions.safety), else None."""
+        wanted = (case.safety if case is not None and case.safety is not None
+                  else self.study.conditions.safety)
+        if not wanted or "YQ_max" not in result.summary:
             return None
         return safety_violations(result.summary)
 
@@ -197,12 +202,12 @@ class Evaluator:
                 for future in as_completed(futures):
                     case, result, wall = future.result()
                     self.simulations += 1
-                    yield case, self.quality(result, route), result, route, wall
+                    yield case, self.quality(result, route, case), result, route, wall
             return
         for case in cases:
             case, result, wall = run(case)
             self.simulations += 1
-            yield case, self.quality(result, route), result, route, wall
+            yield case, self.quality(result, route, case), result, route, wall
 
     # -- a curve's runs, written into folders ------------------------------------------------
     def run_curve(self, label, curve, cases, folders: dict, reuse=True, solution=True) -> dict:
@@ -221,7 +226,8 @@ class Evaluator:
         for case, (qf, status, reason), result, route, wall in self.simulate_cases(
                 curve, todo, written, solution):
             info = run_record(self.study, self.fingerprint, label, curve, case, route, qf,
-                              status, reason, wall, self.safety_conditions(result), self.s0)
+                              status, reason, wall, self.safety_conditions(result, case),
+                              self.s0)
             if case.name in written:
                 info.update(self.model_paths(written[case.name], case))
                 write_run(written[case.name], info)
@@ -275,17 +281,17 @@ class Evaluator:
         {cases: {name: value}}; ``known``: {case name: record} already done (a case journal's),
         each case simulated here appended to ``journal`` (records with ``params``)."""
         if not self.study.cases:
-            [(_, (qf, status, reason), result, _, _)] = self.simulate_cases(
+            [(case, (qf, status, reason), result, _, _)] = self.simulate_cases(
                 curve, [self.study_case()])
             return {"QF": qf, "status": status, "reason": reason,
-                    "constraints": self.safety_conditions(result)}
+                    "constraints": self.safety_conditions(result, case)}
         done = dict(known or {})
         todo = [c for c in self.study.cases if c.name not in done]
         start = time.perf_counter()
         for case, (qf, status, reason), result, _, wall in self.simulate_cases(curve, todo):
             rec = {"params": params, "case": case.name, "speed_kmh": case.speed_kmh,
                    "QF": qf, "status": status, "reason": reason,
-                   "constraints": self.safety_conditions(result), "wall_time": wall}
+                   "constraints": self.safety_conditions(result, case), "wall_time": wall}
             if journal is not None:
                 journal(rec)
             done[case.name] = rec
@@ -301,17 +307,19 @@ class Evaluator:
                 return {"QF": None, "status": rec["status"],
                         "reason": f"case {case.name}: {rec['reason']}",
                         "cases": {c.name: by_case[c.name]["QF"] for c in cases}}
-        values = [by_case[c.name]["QF"] for c in cases]
+        counting = [c for c in cases if c.counts]  # a case without criterion constrains
+        values = [by_case[c.name]["QF"] for c in counting]
         scales = [1.0] * len(values)
         if objective.relative:  # the initial curve's (itself: 1)
-            reference = self.case_reference or dict(zip((c.name for c in cases), values))
-            scales = [reference[c.name] for c in cases]
+            reference = self.case_reference or {c.name: by_case[c.name]["QF"] for c in counting}
+            scales = [reference[c.name] for c in counting]
             if not all(scale and scale > 0 for scale in scales):
                 return {"QF": None, "status": "failed", "reason": "relative: the initial "
                         "curve's value is not positive in every case", "cases": {}}
-        out = {"QF": aggregate(np.divide(values, scales), [c.weight for c in cases],
+        out = {"QF": aggregate(np.divide(values, scales), [c.weight for c in counting],
                                objective.aggregate),
-               "status": "ok", "reason": "", "cases": dict(zip((c.name for c in cases), values))}
+               "status": "ok", "reason": "", "cases": {c.name: by_case[c.name]["QF"]
+                                                       for c in cases}}
         conditions = [by_case[c.name].get("constraints", by_case[c.name].get("safety_conditions"))
                       for c in cases]
         if any(conditions):  # the worst case's violation of each condition
@@ -322,17 +330,40 @@ class Evaluator:
     # -- checks before anything is written ---------------------------------------------------
     def check_runs(self):
         """Refuse, before anything is written, a set-up the simulation would refuse: a route
-        too short for the vehicle's run on it (the initial curve's and the parabola's)."""
+        too short for the vehicle's run on it (the initial curve's and the parabola's), or a
+        run too short for its case's criterion."""
         from tcsim.simulate import run_span
         for label, curve in (("initial", self.study.initial), ("parabola", self.study.parabola())):
-            for case in self.cases:
+            route = self.study.route(curve, self.s0)
+            for n, case in enumerate(self.cases, 1):
                 try:
-                    run_span(self.study.route(curve, self.s0), self.case_models(case)[0],
-                             self.study.simulation)
+                    _, s_end = run_span(route, self.case_models(case)[0], self.study.simulation)
                 except ValueError as exc:
                     raise StudyError([(str(self.study.path), "route / simulation",
                                        f"the {label} curve's run{of_case(case)}: {exc}")]
                                      ) from None
+                self.check_criterion(route, s_end, case, n)
+
+    def check_criterion(self, route, s_end, case, n):
+        """Refuse a case whose vehicle's run cannot give its criterion: P_CT needs the car
+        body FOLLOW seconds past the TC's end (EN 12299), which the run of a vehicle whose
+        leading wheelset leaves the route first (or that stops at the QF stretch's end plus
+        simulation.end_margin) does not reach."""
+        from tcsim.comfort import FOLLOW
+        criterion = self.study.criterion_for(case)
+        need = route.tc_end + FOLLOW * case.speed
+        if criterion is None or not criterion.name.startswith("PCT") or s_end >= need - 1e-6:
+            return
+        key = f"cases[{n}].criterion" if case.criterion else "objective.criterion"
+        raise StudyError([(str(self.study.path), key, f"the vehicle "
+                           f"{case.vehicle_path.stem} cannot give {criterion.name}"
+                           f"{of_case(case)}: EN 12299 follows the car body {FOLLOW:g} s past "
+                           f"the TC's end, to s = {need:.1f} m, but its run on this route ends "
+                           f"at s = {s_end:.1f} m (its leading wheelset "
+                           f"{self.case_models(case)[0].semi_wheelbase:.2f} m ahead of the "
+                           "body's centre; the run stops simulation.end_margin past the QF "
+                           f"stretch): set simulation.end_s to {need:.1f} m or more with "
+                           "route.run_out long enough, or choose another criterion")])
 
 
 def simulate_curve(study, which: str, out: Path | None = None, progress=None) -> dict:

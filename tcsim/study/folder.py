@@ -265,8 +265,9 @@ def route_arguments(study, s0: float) -> dict:
 def run_record(study, fingerprint: str, label: str, curve, case, route, value, status, reason,
                wall, safety, s0: float) -> dict:
     """run.json of one simulation of a curve (case: its Case, whose speed it ran at)."""
+    criterion = study.criterion_for(case)
     info = {"label": label, **geometry.curve_record(curve), "QF": value, "status": status,
-            "reason": reason, "criterion": study.criterion,
+            "reason": reason, "criterion": criterion.name if criterion is not None else None,
             "objective": study.objective.settings.to_dict(),
             "qf_stretch": list(study.objective.stretch(route)),
             "tc": [route.tc_start, route.tc_end], "speed": case.speed,
@@ -280,9 +281,10 @@ def run_record(study, fingerprint: str, label: str, curve, case, route, value, s
 def aggregate_run_record(study, label: str, infos: dict, record: dict) -> dict:
     """run.json of a curve over the cases (infos: {case: its run.json}; record: the
     aggregate's evaluation record): the aggregate criterion, each case's value and status, and
-    the reference case (the one nearest the route's speed) whose time series the figures
-    show."""
-    reference = min(study.cases, key=lambda c: abs(c.speed - study.speed)).name
+    the reference case (the counting one nearest the route's speed) whose time series the
+    figures show."""
+    reference = min((c for c in study.cases if c.counts),
+                    key=lambda c: abs(c.speed - study.speed)).name
     info = dict(infos[reference], label=label, QF=record["QF"], status=record["status"],
                 reason=record["reason"], speed=study.speed,
                 wall_time=sum(i["wall_time"] for i in infos.values()),

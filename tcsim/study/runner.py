@@ -21,7 +21,7 @@ from tcsim import geometry, jit
 from tcsim.config import ArgumentError
 from tcsim.objectives import CRITERION_UNITS
 from tcsim.optimize import geometry_violations, key_of, minimize_with_penalty
-from tcsim.study import cluster, evaluator, page, plots, report
+from tcsim.study import cluster, evaluator, fleet, page, plots, report
 from tcsim.study.band import band_check
 from tcsim.study.errors import callable_argument, count_argument, path_argument
 from tcsim.study.evaluator import Evaluator
@@ -220,9 +220,9 @@ class Optimization:
                 self.case_records = {(key_of(r["params"]), r["case"]): r
                                      for r in self.case_journal.records()}
             result = self.optimize(Journal(self.folder.journal, fingerprint))
-            if self.study.cases:  # the band check, under the same lock
-                plots.save(band_check(self.evaluator, self.folder, result.curve),
-                           self.folder.figures)
+            if self.study.cases:  # the band check, under the same lock (a fleet: per vehicle)
+                check = fleet.band if fleet.is_fleet(self.study.cases) else band_check
+                plots.save(check(self.evaluator, self.folder, result.curve), self.folder.figures)
                 page.write_study_page(self.folder.root)
             return result
 

@@ -7,7 +7,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-from dataclasses import dataclass, field, fields
+import re
+from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 
 import yaml
@@ -18,14 +19,20 @@ from tcsim.objectives import Criterion, ObjectiveSettings
 from tcsim.optimize import Conditions, PenaltySettings, PowellSettings
 from tcsim.simulate import SimulationSettings
 from tcsim.study import runner
+from tcsim.study.cases import NO_CRITERION
+from tcsim.study.errors import StudyError
+
+# a vehicle file's top-level section that decides no run (only which speeds a study may ask
+# for): left out of the digest, so that journals of files written before it stay valid
+_NOT_DIGESTED = re.compile(rb"^service:[^\n]*\n(?:(?:[ #][^\n]*)?\n)*", re.MULTILINE)
 
 
 def _digest(path: Path, kind: str) -> str:
-    """sha256 of a parameter file's bytes and, after them, of each file it extends."""
-    chain = parameter_files(path, kind)
-    h = hashlib.sha256(chain[0].read_bytes())
-    for base in chain[1:]:
-        h.update(base.read_bytes())
+    """sha256 of a parameter file's bytes and, after them, of each file it extends (a
+    vehicle file's service section left out)."""
+    h = hashlib.sha256()
+    for file in parameter_files(path, kind):
+        h.update(_NOT_DIGESTED.sub(b"", file.read_bytes()))
     return h.hexdigest()
 
 
@@ -88,6 +95,9 @@ class Study:
     cases: list = field(default_factory=list)  # tcsim.study.cases.Case; []: the route's speed
     # the polynomial the optimizer starts from: the initial curve, or the one nearest a family
     start: geometry.TransitionCurve | None = None
+    # {dotted key: why it must be given} of a setting the study left to a default that does
+    # not fit it (a fleet's Viennese-bend height): asking for what needs it raises StudyError
+    unset: dict = field(default_factory=dict)
     # (vehicle, track) parameter objects, as the schema read them; None: read when first asked
     loaded: tuple | None = field(default=None, repr=False)
     # the typed sections, from data
@@ -123,6 +133,21 @@ class Study:
         """The objective's criterion's name."""
         return self.objective.name
 
+    def criterion_for(self, case=None) -> Criterion | None:
+        """The Criterion of a case (tcsim.study.cases.Case; None: the study's own): the case's
+        own criterion and objective options where it sets them, else the study's; None for a
+        case that only constrains (criterion none)."""
+        if case is None or (not case.criterion and not case.options):
+            return self.objective
+        name = case.criterion or self.objective.name
+        if name == NO_CRITERION:
+            return None
+        o = dict(self.objective.settings.to_dict(), beyond_tc=self.objective.beyond_tc,
+                 **case.options)
+        beyond_tc = o.pop("beyond_tc")
+        return replace(self.objective, name=name, settings=ObjectiveSettings(**o),
+                       beyond_tc=beyond_tc)
+
     def curve(self, x) -> geometry.TransitionCurve:
         """The polynomial of the study's degree, R, H and l0 with the free parameters x under
         its IDZ (what the optimizer varies)."""
@@ -140,6 +165,9 @@ class Study:
         """A family's curve (tcsim.geometry.families) at its own length from (4.4)-(4.5), with
         the multiplier of its cant ramp; the Viennese bend with route.viennese_cg_height_m."""
         r = self.route_data
+        key = "route.viennese_cg_height_m"
+        if name == "viennese" and key in self.unset:
+            raise StudyError([(str(self.path), key, self.unset[key])])
         l0 = geometry.transition_length(name, r["cant"], self.speed, r["a_lim"], r["f"], r["psi"])
         return geometry.family_curve(name, r["R"], r["cant"], l0, r["viennese_cg_height_m"]
                                      if name == "viennese" else None)
