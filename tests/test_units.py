@@ -39,3 +39,15 @@ def test_a_speed_given_in_m_s_is_the_study_speed_unchanged():
     study = load_study(STUDIES / "route01.yaml", route={"speed": 24.258333, "speed_kmh": None})
     assert study.speed == 24.258333
     assert study.route_data["speed_kmh"] == units.kmh(24.258333)
+
+
+def test_compare_speeds_are_shown_as_given(tmp_path, fake):
+    """compare --speed: km/h at the edge, m/s inside, and the table shows the speed given
+    (3.66 km/h / 3.6 * 3.6 is 3.6600000000000006: no conversion back)."""
+    from fakes import study_file
+
+    from tcsim.study.compare import compare
+    study = load_study(study_file(tmp_path))
+    rows = compare([study], ["initial"], speeds=[87.33, 3.66], progress=False)
+    assert [r["speed_kmh"] for r in rows] == [87.33, 3.66]
+    assert units.kmh(units.ms(3.66)) != 3.66  # what a round trip would have shown

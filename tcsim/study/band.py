@@ -27,12 +27,12 @@ def band_check(evaluator, folder, best_curve) -> dict:
     curves = {"initial": study.initial, "parabola": study.parabola()}
     if best_curve is not None:
         curves["best"] = best_curve
-    curves.update({name: study.family(name) for name in study.data["band_curves"]})
+    curves.update({name: study.family(name) for name in study.band_curves})
     known = {(label, c.speed): folder.run(label, c.name) for label in curves
              for c in study.cases
              if (c.vehicle_path, c.track_path) == (study.vehicle_path, study.track_path)}
-    rows = criteria.speed_rows(evaluator, curves, band_speeds(study.cases), folder.band_runs,
-                               known)
+    rows = criteria.speed_rows(evaluator, curves, {kmh(v): v for v in band_speeds(study.cases)},
+                               folder.band_runs, known)
     write_csv(rows, folder.band, criteria.SPEED_COLUMNS)
     return {"criterion_speed": plots.speed_figure(rows, study.criterion,
                                                  [c.speed_kmh for c in study.cases])}

@@ -149,7 +149,8 @@ def compare(studies: list, specs: list, lowpass_hz: float = 10.0, out=None, prog
         for study in studies:
             with Evaluator(study, workers, progress=progress) as evaluator:
                 curves = dict(parse_curve(spec, study) for spec in specs)
-                rows += speed_rows(evaluator, curves, [ms(v) for v in speeds],
+                # each speed run in m/s, shown as given (km/h: the table's edge)
+                rows += speed_rows(evaluator, curves, {v: ms(v) for v in speeds},
                                    Path(keep_runs) / study.name if keep_runs is not None else None)
     else:
         rows = [compare_run(study, spec, lowpass_hz, progress, keep_runs) for study in studies

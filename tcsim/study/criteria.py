@@ -12,7 +12,6 @@ from pathlib import Path
 from tcsim import comfort
 from tcsim.objectives import COMFORT_FILTERED, criterion_value
 from tcsim.study.cases import Case
-from tcsim.units import kmh
 
 # a row of a curve at a speed: the study's criterion, the paper's QF1 and QF2, the
 # comfort-filtered QF1 and QF2 (tcsim.objectives.COMFORT_FILTERED), P_CT and its two terms
@@ -52,21 +51,23 @@ def criteria_row(study, ts: dict, route) -> dict:
 
 
 def speed_rows(run, curves: dict, speeds, root: Path | None, known=None) -> list:
-    """Rows of SPEED_COLUMNS: each curve ({label: curve}) at each speed [m/s] with the study's
-    vehicle and track, run by ``run`` (an Evaluator; side by side when it has workers) into
-    root/<label>/v<speed>/ (None: in memory), or read from there, or from the folder
-    ``known[(label, speed [m/s])]``, when they were run before."""
+    """Rows of SPEED_COLUMNS: each curve ({label: curve}) at each speed with the study's
+    vehicle and track (speeds: {speed as the table shows it [km/h]: speed run [m/s]}), run by
+    ``run`` (an Evaluator; side by side when it has workers) into root/<label>/v<speed>/
+    (None: in memory), or read from there, or from the folder ``known[(label, speed
+    [m/s])]``, when they were run before."""
     study, rows, known = run.study, [], known or {}
     for label, curve in curves.items():
-        cases = [Case(f"v{kmh(v):g}", v, study.vehicle_path, study.track_path) for v in speeds]
+        cases = {shown: Case(f"v{shown:g}", v, study.vehicle_path, study.track_path)
+                 for shown, v in speeds.items()}
         folders = {c.name: known.get((label, c.speed),
                                      Path(root) / label / c.name if root is not None else None)
-                   for c in cases}
-        runs = run.run_curve(label, curve, cases, folders, solution=False)
+                   for c in cases.values()}
+        runs = run.run_curve(label, curve, list(cases.values()), folders, solution=False)
         route = study.route(curve, run.s0)
-        for case in cases:
+        for shown, case in cases.items():
             info, ts = runs[case.name]
-            row = {"study": study.name, "curve": label, "speed_kmh": case.speed_kmh,
+            row = {"study": study.name, "curve": label, "speed_kmh": shown,
                    "l0": curve.l0, "status": info["status"], "reason": info["reason"]}
             if info["status"] == "ok" and ts is not None:
                 row.update(criteria_row(study, ts, route))  # its reason: criteria it lacks

@@ -56,7 +56,7 @@ def band(evaluator, folder, best_curve) -> dict:
     curves = {"initial": study.initial, "parabola": study.parabola()}
     if best_curve is not None:
         curves["best"] = best_curve
-    curves.update({name: study.family(name) for name in study.data["band_curves"]})
+    curves.update({name: study.family(name) for name in study.band_curves})
     rows, figures = [], {}
     for (vehicle, track), cases in groups(study.cases).items():
         name, template = criterion_name(study, cases), next(c for c in cases)

@@ -129,6 +129,11 @@ class Study:
         return self.conditions.idz
 
     @property
+    def band_curves(self) -> list:
+        """The families of practice run across the speed band beside the study's curves."""
+        return list(self.data["band_curves"])
+
+    @property
     def criterion(self) -> str:
         """The objective's criterion's name."""
         return self.objective.name
