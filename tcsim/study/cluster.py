@@ -115,9 +115,9 @@ def _simulate_task(function, route, vehicle, track, speed, settings, keep_files:
 
 
 class RemoteSimulation:
-    """A simulator for tcsim.study.runner.StudyRun (the signature of runner.simulate) that runs
-    each simulation as one task on the cluster of ``client``: ``function`` (runner.simulate,
-    or a stand-in in tests) is what the worker calls."""
+    """A simulator for tcsim.study.evaluator.Evaluator (the signature of evaluator.simulate)
+    that runs each simulation as one task on the cluster of ``client``: ``function``
+    (evaluator.simulate, or a stand-in in tests) is what the worker calls."""
 
     def __init__(self, client, function):
         self.client = client

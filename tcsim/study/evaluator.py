@@ -96,7 +96,6 @@ class Evaluator:
         self.side_by_side = simulator is not None if side_by_side is None else side_by_side
         self._simulator = simulator
         self.vehicle, self.track = load_models(study)
-        self.loaded = {study.vehicle_path: self.vehicle, study.track_path: self.track}
         self.s0 = float(getattr(self.vehicle, "contact_distance", 1.5))
         self.fingerprint = study.fingerprint()
         self.runs = {}          # label -> (run.json content, time series or None)
@@ -155,12 +154,13 @@ class Evaluator:
         return safety_violations(result.summary)
 
     def case_models(self, case: Case):
-        """(vehicle, track) of a case, each file read once."""
-        from tcsim.model.parameters import load_track, load_vehicle
-        for path, loader in ((case.vehicle_path, load_vehicle), (case.track_path, load_track)):
-            if path not in self.loaded:
-                self.loaded[path] = loader(path)
-        return self.loaded[case.vehicle_path], self.loaded[case.track_path]
+        """(vehicle, track) of a case (each file read once, by the study)."""
+        own = (case.vehicle_path == self.study.vehicle_path,
+               case.track_path == self.study.track_path)
+        if all(own):
+            return self.vehicle, self.track
+        vehicle, track = self.study.models(case.vehicle_path, case.track_path)
+        return (self.vehicle if own[0] else vehicle), (self.track if own[1] else track)
 
     def settings(self, solution: bool) -> dict:
         """The study's simulation settings (with the Exudyn solution file if ``solution``)."""

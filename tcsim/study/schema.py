@@ -262,7 +262,8 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
         if family not in geometry.FAMILIES:
             problems.append((where("band_curves"), f"band_curves[{n}]", f"{family!r} is not a "
                              f"family of practice: one of {', '.join(geometry.FAMILIES)}"))
-    files, models = _model_files(d, where, problems)  # every section's problems first
+    models = {}  # {file: parameters} of every vehicle and track file, each read once
+    files = _model_files(d, where, problems, models)  # every section's problems first
     if not any(k.startswith("simulation") for _, k, _ in problems[n_before:]):
         _check_simulation(d["simulation"], where, problems)
     if len(problems) > n_before:
@@ -275,13 +276,13 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
     speed = _speed(r, where, path, problems, warnings)
     if len(problems) > n_before:
         return None
-    cases = _cases(d, files, where, problems, warnings, origin)
+    cases = _cases(d, files, where, problems, warnings, origin, models)
     if not cases:  # the route's own speed is a run (with cases: only the TC's design speed)
-        _check_speed(files["vehicle"], speed, config.blame(str(path), where, "route.speed_kmh",
+        _check_speed(models[files["vehicle"]], files["vehicle"], speed, config.blame(str(path), where, "route.speed_kmh",
                      "vehicle"), "route.speed_kmh", problems)
     if len(problems) > n_before:
         return None
-    unset = _viennese_height(d, files, cases, origin, where, problems)
+    unset = _viennese_height(d, cases, origin, where, problems, models)
     if len(problems) > n_before:
         return None
     l0 = _length(r, speed, where, problems, warnings)
@@ -315,19 +316,18 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
     d["output"] = str(out)
     return Study(d["name"], path, d, speed, l0, out, files["vehicle"], files["track"], initial,
                  warnings, cases, start, unset=unset,
-                 loaded=(models["vehicle"], models["track"]))
+                 loaded=models)
 
 
-def _viennese_height(d, files, cases, origin, where, problems) -> dict:
+def _viennese_height(d, cases, origin, where, problems, models) -> dict:
     """{key: why it must be given} of the route's Viennese-bend height in a fleet study whose
     vehicles' centres of gravity differ and which does not give it (the default, Table 1's car
     body, is then no one's in particular); a problem if the study uses the bend itself."""
-    from tcsim.model.parameters import load_vehicle
     key = "route.viennese_cg_height_m"
     if key in origin or not cases:
         return {}
     vehicles = sorted({c.vehicle_path for c in cases})
-    heights = {v: load_vehicle(v).body_height + load_vehicle(v).rolling_radius for v in vehicles}
+    heights = {v: models[v].body_height + models[v].rolling_radius for v in vehicles}
     if len(set(heights.values())) < 2:
         return {}
     why = ("missing: the Viennese bend is designed for one centre of gravity, and the cases' "
@@ -340,9 +340,9 @@ def _viennese_height(d, files, cases, origin, where, problems) -> dict:
     return {key: why}
 
 
-def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
-    """The study's Cases ([] without ``cases:``), their own vehicle and track files checked;
-    d["cases"] resolved (speed_kmh, weight and files filled in)."""
+def _cases(d: dict, files: dict, where, problems, warnings, origin, models) -> list:
+    """The study's Cases ([] without ``cases:``), their own vehicle and track files read (into
+    ``models``) and checked; d["cases"] resolved (speed_kmh, weight and files filled in)."""
     if d["cases"] is None:
         for key in ("aggregate", "relative"):
             if (f"objective.{key}" in origin
@@ -355,10 +355,11 @@ def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
     for kind, loader_files in (("vehicle", {c.vehicle_path for c in cases}),
                                ("track", {c.track_path for c in cases})):
         for file in sorted(loader_files - {files[kind]}):
-            _check_models({kind: file}, problems)
+            _check_models({kind: file}, problems, models)
     if len(problems) == n_before:
         for n, case in enumerate(cases, 1):
-            _check_speed(case.vehicle_path, case.speed, where("cases"), f"cases[{n}]", problems)
+            _check_speed(models[case.vehicle_path], case.vehicle_path, case.speed,
+                         where("cases"), f"cases[{n}]", problems)
             criterion = case.criterion or d["objective"]["criterion"]
             if case.options and not criterion.startswith("QF") and criterion != "ACC":
                 problems.append((where("cases"), f"cases[{n}].objective", f"options of "
@@ -368,10 +369,10 @@ def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
     return cases
 
 
-def _check_speed(vehicle_file, speed, file, key, problems):
-    """A run of the vehicle at the speed [m/s] is refused above its maximum service speed."""
-    from tcsim.model.parameters import load_vehicle
-    limit = load_vehicle(vehicle_file).max_speed
+def _check_speed(vehicle, vehicle_file, speed, file, key, problems):
+    """A run of the vehicle (its parameters, read from vehicle_file) at the speed [m/s] is
+    refused above its maximum service speed."""
+    limit = vehicle.max_speed
     if limit is not None and speed > limit * (1 + 1e-9):
         problems.append((file, key, f"{kmh(speed):.4g} km/h is above the maximum service speed "
                          f"of the vehicle {Path(vehicle_file).name} ({kmh(limit):g} km/h, its "
@@ -517,9 +518,9 @@ def _geometry_check(curve, d):
     return geometry_violations(curve, Conditions.from_section(d["conditions"]))
 
 
-def _model_files(d: dict, where, problems) -> tuple:
-    """({vehicle, track: file}, {vehicle, track: its parameters}) of a study (d's values
-    replaced by the files), each file read (once) and checked; every problem noted."""
+def _model_files(d: dict, where, problems, models: dict) -> dict:
+    """{vehicle, track: file} of a study (d's values replaced by the files), each file read
+    into ``models`` and checked; every problem noted."""
     files = {}
     for key in ("vehicle", "track"):
         if d[key] is None:
@@ -532,21 +533,21 @@ def _model_files(d: dict, where, problems) -> tuple:
         else:
             files[key] = found
             d[key] = str(found)
-    return files, _check_models(files, problems)
+    _check_models(files, problems, models)
+    return files
 
 
-def _check_models(files, problems) -> dict:
-    """{vehicle, track: parameters} of the files; every problem of them, named by their own
-    files and keys, noted."""
+def _check_models(files, problems, models: dict):
+    """Read the vehicle and track files ({vehicle, track: file}) into ``models`` ({file:
+    parameters}; each file once); every problem of them, named by their own files and keys,
+    noted."""
     from tcsim.model.parameters import load_track, load_vehicle
-    models = {}
     for key, loader in (("vehicle", load_vehicle), ("track", load_track)):
-        if key in files:
+        if key in files and files[key] not in models:
             try:
-                models[key] = loader(files[key])
+                models[files[key]] = loader(files[key])
             except ConfigError as exc:
                 problems.extend(exc.problems)
-    return models
 
 
 def _check_simulation(settings: dict, where, problems):

@@ -98,8 +98,9 @@ class Study:
     # {dotted key: why it must be given} of a setting the study left to a default that does
     # not fit it (a fleet's Viennese-bend height): asking for what needs it raises StudyError
     unset: dict = field(default_factory=dict)
-    # (vehicle, track) parameter objects, as the schema read them; None: read when first asked
-    loaded: tuple | None = field(default=None, repr=False)
+    # {file: parameters} of the vehicle and track files (the cases' too), as the schema read
+    # them, each once; a file missing here is read when first asked for
+    loaded: dict = field(default_factory=dict, repr=False)
     # the typed sections, from data
     objective: Criterion = field(init=False, repr=False)
     simulation: SimulationSettings = field(init=False, repr=False)
@@ -113,12 +114,16 @@ class Study:
             setattr(self, name, value)
         self._fingerprint = None
 
-    def models(self) -> tuple:
-        """(vehicle, track) parameter objects of the study's own files, each read once."""
-        if self.loaded is None:
-            from tcsim.model.parameters import load_track, load_vehicle
-            self.loaded = (load_vehicle(self.vehicle_path), load_track(self.track_path))
-        return self.loaded
+    def models(self, vehicle_path: Path | None = None, track_path: Path | None = None) -> tuple:
+        """(vehicle, track) parameter objects of the study's own files (or of a case's), each
+        file read once."""
+        from tcsim.model.parameters import load_track, load_vehicle
+        for path, loader in ((vehicle_path or self.vehicle_path, load_vehicle),
+                             (track_path or self.track_path, load_track)):
+            if path not in self.loaded:
+                self.loaded[path] = loader(path)
+        return (self.loaded[vehicle_path or self.vehicle_path],
+                self.loaded[track_path or self.track_path])
 
     @property
     def route_data(self) -> dict:
