@@ -270,10 +270,6 @@ class Criterion:
         """The passengers' posture of P_CT's terms (standing unless PCT_seated)."""
         return "seated" if self.name == "PCT_seated" else "standing"
 
-    @property
-    def unit(self) -> str:
-        return CRITERION_UNITS[self.name]
-
     def stretch(self, route) -> tuple:
         """The QF stretch (P_CT: the paper's, for the figures)."""
         return qf_stretch(route, self.beyond_tc if self.takes_options else None)

@@ -113,9 +113,6 @@ class ResultFolder:
         """The folder of a multi-route study's route."""
         return ResultFolder(self.root / name)
 
-    def is_study(self) -> bool:
-        return self.best.exists() or self.journal.exists()
-
     # checks (they read only: a refused request leaves the folder as it was)
     def check(self, fingerprint: str):
         """Refuse a folder that is not a folder, or whose journals belong to a study with
