@@ -75,29 +75,28 @@ class Evaluator:
 
     workers > 1 runs the cases of an evaluation side by side in that many processes;
     scheduler (an address, or ``local``) runs them on a Dask cluster (tcsim.study.cluster);
-    simulator (the signature of :func:`simulate`) replaces both, and runs calls side by side
-    if ``side_by_side``; progress as for tcsim.run. Use it in a ``with`` block (or call
-    :meth:`close`): it owns the pool or the cluster's client."""
+    simulator (the signature of :func:`simulate`, e.g. a cluster's) replaces both and is
+    called side by side for the cases; progress as for tcsim.run. Use it in a ``with`` block
+    (or call :meth:`close`): it owns the pool or the cluster's client."""
 
     def __init__(self, study, workers: int = 1, scheduler: str | None = None, simulator=None,
-                 progress=None, side_by_side: bool | None = None):
+                 progress=None):
         self.study = study
         self.progress = progress_function(progress)
+        self.vehicle, self.track = load_models(study)  # before a pool or a cluster is opened
+        self.s0 = float(getattr(self.vehicle, "contact_distance", 1.5))
+        self.fingerprint = study.fingerprint()
         self._stack = contextlib.ExitStack()
         if simulator is None and scheduler:
             client = self._stack.enter_context(cluster.connect(scheduler, workers))
             simulator = cluster.RemoteSimulation(client, simulate)
-            side_by_side = True
         elif simulator is None and workers > 1:
             pool = ProcessSimulation(int(workers))
             self._stack.callback(pool.close)
             simulator = pool
         # a given simulator (a cluster's, a pool's) runs calls side by side
-        self.side_by_side = simulator is not None if side_by_side is None else side_by_side
+        self.side_by_side = simulator is not None
         self._simulator = simulator
-        self.vehicle, self.track = load_models(study)
-        self.s0 = float(getattr(self.vehicle, "contact_distance", 1.5))
-        self.fingerprint = study.fingerprint()
         self.runs = {}          # label -> (run.json content, time series or None)
         self.models = None      # {(key, source file): file} in the result folder's models/
         self.case_reference = None  # {case: the initial curve's value} (objective.relative)
