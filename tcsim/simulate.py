@@ -133,12 +133,14 @@ class SimulationSettings:
         return cls(**d)
 
 
-def _key(name, doc, unit="", **limits):
+def _key(name, doc, unit="", nullable=None, **limits):
     """A simulation key: its default is SimulationSettings' own (the key table holds the
-    unit, range and meaning, the dataclass the default: each declared once)."""
+    unit, range and meaning, the dataclass the default: each declared once); nullable: null
+    is a value (default: where the default is null)."""
     default = _DEFAULTS[name]
     kind = SOLVERS if name == "solver" else type(default) if default is not None else float
-    return Key(kind, default, doc, unit, nullable=default is None, **limits)
+    return Key(kind, default, doc, unit, nullable=default is None if nullable is None
+               else nullable, **limits)
 
 
 _DEFAULTS = {f.name: f.default for f in fields(SimulationSettings)}
@@ -156,7 +158,7 @@ SIMULATION_KEYS = {
                             lo=0.0, hi=0.1, lo_open=True),
     "start_before_tc": _key("start_before_tc", "the leading wheelset starts this far before "
                             "the TC, in the exact static equilibrium; null: the whole "
-                            "straight is run", "m", lo=0.0),
+                            "straight is run", "m", nullable=True, lo=0.0),
     "start_margin": _key("start_margin", "with start_before_tc null (or a route starting "
                          "with its arc): the car body starts this far beyond the "
                          "semi-wheelbase from the route's start", "m", lo=0.0),

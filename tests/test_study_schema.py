@@ -234,3 +234,12 @@ def test_simulation_keys_are_simulation_settings_own():
     assert all(SIMULATION_KEYS[f.name].default == f.default for f in fields(SimulationSettings))
     with pytest.raises(ValueError, match="max_step: 0.5 is outside the plausible range"):
         SimulationSettings(max_step=0.5)  # the table's range, not a second check
+
+
+def test_start_before_tc_may_be_null_as_its_key_says():
+    """simulation.start_before_tc: null runs the whole straight (its key's text); the file and
+    SimulationSettings take it alike."""
+    from tcsim.simulate import SimulationSettings
+    study = load_study("smoke", simulation={"start_before_tc": None})
+    assert study.simulation.start_before_tc is None
+    assert SimulationSettings(start_before_tc=None).start_before_tc is None
