@@ -457,19 +457,24 @@ def stability_table(vehicle, track, speeds_kmh, nonlinear=True, length=RUN_LENGT
     mean lateral coordinates over the last window after the small disturbance; track:
     "straight", or "arc" for the runs in the :class:`Arc` `arc` (one more row per speed; the
     small disturbance enters through its transition curve, the large one starts in it). The
-    nonlinear columns are empty without the nonlinear runs. ``progress``, if given, is given a
-    line before each nonlinear run.
+    nonlinear columns are empty without the nonlinear runs. ``progress`` (True, False, None
+    or a function of a line: tcsim.study.progress.reporter) gets a line after each nonlinear
+    run, True a bar on a terminal.
     """
     speeds = sorted(float(v) for v in speeds_kmh)
-    runs, done = (2 + 2 * (arc is not None)) * len(speeds) * nonlinear, 0
+    from tcsim.study.progress import reporter  # a bar on a terminal, else lines
+    task = reporter(progress).task("stability", (2 + 2 * (arc is not None)) * len(speeds)
+                                   * nonlinear, "nonlinear runs")
 
     def disturbed(v, d, **where):
-        nonlocal done
-        done += 1
-        if progress is not None:
-            progress(f"stability: run {done}/{runs}, {v:g} km/h, {1e3 * d:g} mm disturbance"
-                     + (" in the arc" if where else " on the straight"))
-        return disturbed_run(vehicle, track, v / 3.6, d, length, **where)
+        try:
+            motion = disturbed_run(vehicle, track, v / 3.6, d, length, **where)
+        except BaseException:  # Ctrl-C too: the bar goes
+            task.close()
+            raise
+        task.step(f"stability: {v:g} km/h, {1e3 * d:g} mm disturbance"
+                  + (" in the arc" if where else " on the straight"))
+        return motion
 
     grid = np.arange(LINEAR_FROM_KMH, speeds[-1] + 1e-9, linear_step_kmh)
     linear_speeds = sorted(set(speeds) | {round(float(v), 9) for v in grid})
@@ -584,7 +589,7 @@ def _parameter_file(kind, name):
 
 def write_results(out, vehicle, track, speeds_kmh, nonlinear=True, length=RUN_LENGTH,
                   small=SMALL_DISTURBANCE, large=LARGE_DISTURBANCE,
-                  linear_step_kmh=LINEAR_STEP_KMH, arc=None, progress=print):
+                  linear_step_kmh=LINEAR_STEP_KMH, arc=None, progress=True):
     """The analysis of :func:`stability_table` (same arguments; disturbances [m]) into the
     folder `out` (created): stability.csv, stability.json (critical speeds and set-up),
     bifurcation.png and root_locus.png, each written atomically; prints the table's rows."""

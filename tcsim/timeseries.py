@@ -12,11 +12,11 @@ from __future__ import annotations
 
 import csv
 import re
-from pathlib import Path
 
 import numpy as np
 
 from tcsim.atomic import ResultFileError, write_atomic
+from tcsim.units import read_table, write_table
 
 FILENAME = "timeseries.csv"
 UNITS_FILENAME = "timeseries_units.csv"  # beside it: column, unit
@@ -50,7 +50,7 @@ def write(path, series: dict):
     # or an exponent, so that pandas reads every column as floats (%.17g writes 5 for 5.0)
     lines = [",".join(names)] + [",".join(map(repr, row)) for row in data.tolist()]
     write_atomic(path, "\n".join(lines) + "\n")
-    write_atomic(_units_path(path), "column,unit\n" + "".join(f"{n},{unit(n)}\n" for n in names))
+    write_table(path, {n: unit(n) for n in names})
 
 
 def read(path) -> dict:
@@ -77,21 +77,15 @@ def read(path) -> dict:
 def units(path) -> dict:
     """{column: unit} of a timeseries.csv: its units file, else its units row (older folders),
     else the table of this module."""
-    sidecar = _units_path(path)
-    if sidecar.exists():
-        with open(sidecar, newline="") as fh:
-            return {row["column"]: row["unit"] for row in csv.DictReader(fh)}
+    beside = read_table(path)
+    if beside is not None:
+        return beside
     with open(path, newline="") as fh:
         reader = csv.reader(fh)
         names, second = next(reader), next(reader, [])
     if second and not _numeric(second[0]):
         return dict(zip(names, second))
     return {name: unit(name) for name in names}
-
-
-def _units_path(path) -> Path:
-    path = Path(path)
-    return path.with_name(UNITS_FILENAME if path.name == FILENAME else f"{path.stem}_units.csv")
 
 
 def _numeric(text: str) -> bool:

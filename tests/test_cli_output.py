@@ -26,10 +26,10 @@ def test_default_run_prints_progress_and_a_rerun_marks_the_journal(tmp_path, fak
     assert main(["run", str(path)]) == 0
     first = capsys.readouterr().out.splitlines()
     assert sum(" eval " in line for line in first) == 4
-    assert all("left ~" in line for line in first if " eval " in line)
+    assert sum(" left)" in line for line in first if " eval " in line) >= 2
     assert main(["run", str(path)]) == 0   # nothing new: every line from the journal
     again = [line for line in capsys.readouterr().out.splitlines() if " eval " in line]
-    assert len(again) == 4 and all("(journal)" in line and "left" not in line for line in again)
+    assert len(again) == 4 and all(line.endswith("simulations, reused)") for line in again)
 
 
 def test_a_notice_comes_before_the_first_compilation(tmp_path, fake, monkeypatch):

@@ -56,7 +56,9 @@ def test_progress_line_per_evaluation(tmp_path, fake):
     runner.run_study(load_study(study_file(tmp_path, i_lim=3)), progress=lines.append)
     evals = [line for line in lines if " eval " in line]
     assert len(evals) >= 3
-    assert "sim   1/3" in evals[0] and "QF1" in evals[0] and "best" in evals[0] and "left ~" in evals[0]
+    # the start is the initial curve's run, reused; the time left comes with the new ones
+    assert "QF1" in evals[0] and "best" in evals[0] and evals[0].endswith("(1/3 simulations, reused)")
+    assert any(" left)" in line and "/3 simulations in " in line for line in evals[1:])
 
 
 @pytest.mark.slow  # starts other processes

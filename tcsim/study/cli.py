@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from tcsim.study.options import option_number
+from tcsim.study.progress import Reporter
 from tcsim.units import kmh
 
 EXIT_BAD_INPUT = 2
@@ -67,23 +68,18 @@ def cmd_validate(args) -> int:
     return 0
 
 
-_QUIET = False  # -q: progress lines are not printed (set by main)
+# progress lines and bars on standard output (tcsim.study.progress); none with -q (set by main)
+_print = Reporter()
 _HANDLER = None  # the handler main() gave the logger tcsim
-
-
-def _print(line: str):
-    """A progress line (not printed with -q)."""
-    if not _QUIET:
-        print(line, flush=True)
 
 
 def _logging(quiet: bool, verbose: bool):
     """tcsim's log on stderr: notices (INFO) by default, warnings only with -q, everything
     with -v."""
     import logging
-    global _QUIET
-    _QUIET = quiet
-    global _HANDLER
+    global _HANDLER, _print
+    _print = Reporter()  # main() called again in one process: no task of an earlier call
+    _print.quiet = quiet
     logger = logging.getLogger("tcsim")
     if _HANDLER is not None:   # main() called again in one process
         logger.removeHandler(_HANDLER)

@@ -27,6 +27,7 @@ from pathlib import Path
 from tcsim import geometry, timeseries
 from tcsim.objectives import MEASURES, quality_function
 from tcsim.study.criteria import SPEED_COLUMNS, speed_rows
+from tcsim.study.progress import reporter
 from tcsim.study.results import NAMED_CURVES, write_csv
 from tcsim.study.runner import StudyRun, named_curve
 from tcsim.study.study import Study
@@ -143,6 +144,7 @@ def compare(studies: list, specs: list, lowpass_hz: float = 10.0, out=None, prog
     """Rows of :func:`compare_run` for every study and curve, or with ``speeds`` [km/h] those
     of :func:`speed_rows` (in ``workers`` processes); written to ``out`` (CSV) if given. The
     runs are kept (and reused) under ``keep_runs``/<study>/ if given, else only in memory."""
+    progress = reporter(progress)  # one counted task over every run (tcsim.study.progress)
     if speeds:
         rows = []
         for study in studies:
@@ -155,8 +157,9 @@ def compare(studies: list, specs: list, lowpass_hz: float = 10.0, out=None, prog
                 if run.pool is not None:
                     run.pool.close()
     else:
-        rows = [compare_run(study, spec, lowpass_hz, progress, keep_runs) for study in studies
-                for spec in specs]
+        with progress.task("compare", len(studies) * len(specs), "simulations"):
+            rows = [compare_run(study, spec, lowpass_hz, progress, keep_runs) for study in studies
+                    for spec in specs]
     if out is not None:
         write_csv(rows, out, SPEED_COLUMNS if speeds else COLUMNS)
     return rows

@@ -58,18 +58,20 @@ def speed_rows(run, curves: dict, speeds, root: Path | None, known=None) -> list
     root/<label>/v<speed>/ (None: in memory), or read from there, or from the folder
     ``known[(label, speed [m/s])]``, when they were run before."""
     study, rows, known = run.study, [], known or {}
-    for label, curve in curves.items():
-        cases = [Case(f"v{kmh(v):g}", v, study.vehicle_path, study.track_path) for v in speeds]
-        folders = {c.name: known.get((label, c.speed),
-                                     Path(root) / label / c.name if root is not None else None)
-                   for c in cases}
-        runs = run.run_curve(label, curve, cases, folders, solution=False)
-        route = study.route(curve, run.s0)
-        for case in cases:
-            info, ts = runs[case.name]
-            row = {"study": study.name, "curve": label, "speed_kmh": case.speed_kmh,
-                   "l0": curve.l0, "status": info["status"], "reason": info["reason"]}
-            if info["status"] == "ok" and ts is not None:
-                row.update(criteria_row(study, ts, route))  # its reason: criteria it lacks
-            rows.append(row)
+    with run.progress.task(f"[{study.name}] {len(curves)} curves x {len(speeds)} speeds",
+                           len(curves) * len(speeds), "simulations"):
+        for label, curve in curves.items():
+            cases = [Case(f"v{kmh(v):g}", v, study.vehicle_path, study.track_path) for v in speeds]
+            folders = {c.name: known.get((label, c.speed),
+                                         Path(root) / label / c.name if root is not None else None)
+                       for c in cases}
+            runs = run.run_curve(label, curve, cases, folders, solution=False)
+            route = study.route(curve, run.s0)
+            for case in cases:
+                info, ts = runs[case.name]
+                row = {"study": study.name, "curve": label, "speed_kmh": case.speed_kmh,
+                       "l0": curve.l0, "status": info["status"], "reason": info["reason"]}
+                if info["status"] == "ok" and ts is not None:
+                    row.update(criteria_row(study, ts, route))  # its reason: criteria it lacks
+                rows.append(row)
     return rows

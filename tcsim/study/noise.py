@@ -79,12 +79,13 @@ def estimate(study, curve_spec="initial", which="parabola", step=1e-3, points=4,
         ts = step * np.arange(-points, points + 1)
         run.relative_reference()
         rows = []
-        for t in ts:
-            rec = run.evaluate_point(x + t * d)
-            rows.append({"t": float(t), "QF": rec["QF"], "status": rec["status"],
-                         "reason": rec["reason"], **(rec.get("cases") or {})})
-            run.progress(f"[{study.name}] noise: t = {t:+.3g}: {rec['status']} "
-                         f"{study.criterion} = {rec['QF']}")
+        with run.progress.task(f"[{study.name}] noise", ts.size, "evaluations"):
+            for t in ts:
+                rec = run.evaluate_point(x + t * d)
+                rows.append({"t": float(t), "QF": rec["QF"], "status": rec["status"],
+                             "reason": rec["reason"], **(rec.get("cases") or {})})
+                run.progress.step(f"[{study.name}] noise: t = {t:+.3g}: {rec['status']} "
+                                  f"{study.criterion} = {rec['QF']}")
     finally:
         if run.pool is not None:
             run.pool.close()

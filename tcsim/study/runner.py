@@ -24,13 +24,13 @@ writes nothing unless it is given an output folder, which then holds::
 Every file but the journal is written atomically (tcsim.atomic).
 
 Reference runs and the journal are reused: rerunning a finished study simulates nothing.
-Progress lines go to the function given, else to the logger ``tcsim.study`` (level INFO).
+Progress lines and counted tasks (the optimization's simulations: a bar on a terminal) go
+through tcsim.study.progress.
 """
 
 from __future__ import annotations
 
 import filecmp
-import logging
 import os
 import shutil
 import time
@@ -52,6 +52,7 @@ from tcsim.study.errors import StudyError
 from tcsim.study.journal import CASES_FILENAME, FILENAME, Journal, check_journal, dumps
 from tcsim.study.lock import folder_lock
 from tcsim.study.processes import check_stop, close_pool, worker_pool
+from tcsim.study.progress import reporter
 from tcsim.study.results import (
     MODELS,
     NAMED_CURVES,
@@ -65,7 +66,6 @@ from tcsim.study.results import (
 )
 from tcsim.units import kmh, ms
 
-log = logging.getLogger("tcsim.study")
 STUDY_FILES = ("best.json", FILENAME, CASES_FILENAME, "resolved.yaml")  # a study's folder
 SOLUTION_SETTING = "write_solution"  # SimulationSettings field asking for the Exudyn solution file
 
@@ -214,7 +214,7 @@ class StudyRun:
         self.simulator = simulator or self.pool or simulate
         self.side_by_side = simulator is not None or self.pool is not None
         self.out = Path(out_dir) if out_dir is not None else None
-        self.progress = progress_function(progress)
+        self.progress = reporter(progress)
         self.i_lim = int(i_lim) if i_lim is not None else study.data["optimizer"]["i_lim"]
         self.vehicle, self.track = load_models(study)
         self.cases = study.cases
@@ -230,8 +230,6 @@ class StudyRun:
         self.case_journal = None
         self.case_reference = None  # {case: the initial curve's value} (objective.relative)
         self.case_records = {}  # (key of x, case name) -> record of cases.jsonl
-        self.wall_times = []    # wall times of this run's simulations [s]
-        self.simulated_records = 0  # simulated evaluations so far, the journal's included
         self.page_written = float("-inf")  # when report.html was last written (perf_counter)
         self.simulations = 0    # simulations done by this run
         self.started = time.perf_counter()
@@ -395,6 +393,7 @@ class StudyRun:
             found = self._reused(folders[case.name], curve, case) if reuse else None
             if found is not None:
                 out[case.name] = found
+                self.progress.step(new=False)
         todo = [c for c in cases if c.name not in out]
         written = {c.name: folders[c.name] for c in todo if folders[c.name] is not None}
         for case, (qf, status, reason), result, route, wall in self.simulate_cases(
@@ -405,7 +404,7 @@ class StudyRun:
                 written[case.name].mkdir(parents=True, exist_ok=True)
                 write_atomic(written[case.name] / "run.json", dumps(info) + "\n")
             out[case.name] = (info, result.timeseries or None)
-            self.progress(f"[{self.study.name}] {label} curve{_of_case(case)}: {status}, "
+            self.progress.step(f"[{self.study.name}] {label} curve{_of_case(case)}: {status}, "
                           f"{self.study.criterion} = {_fmt(qf)}, {wall:.1f} s")
         return out
 
@@ -561,21 +560,14 @@ class StudyRun:
     def report_progress(self, rec, state):
         if state["source"] == "repeat":
             return
-        i_lim, best = state["i_lim"], state["best"]
+        best = state["best"]
         from_journal = state["source"] == "journal"
-        if rec.get("simulated"):
-            self.simulated_records += 1
-            if not from_journal:  # the time left is judged by this run's simulations only
-                self.wall_times.append(rec["wall_time"])
-        done, walls = self.simulated_records, self.wall_times
-        left = np.mean(walls) * max(i_lim - done, 0) if walls else float("nan")
-        self.progress(
-            f"[{self.study.name}] eval {rec['i']:4d}  sim {done:3d}/{i_lim}  "
+        self.progress.step(  # the time left: judged by this run's simulations only
+            f"[{self.study.name}] eval {rec['i']:4d}  "
             f"{self.study.criterion} {_fmt(rec['QF'])}  penalty {rec['penalty']:.4g}  "
             f"best {_fmt(best['QF'] if best else None)}  "
-            + ("(journal) " if from_journal else f"left ~{_duration(left)}  ")
-            + rec["status"] + (f": {rec['reason']}" if rec["reason"] else "")
-        )
+            + rec["status"] + (f": {rec['reason']}" if rec["reason"] else ""),
+            new=not from_journal and "reused" not in rec, count=int(bool(rec.get("simulated"))))
         if self.out is not None and not from_journal and \
                 time.perf_counter() - self.page_written > page.RELOAD_S:
             page.write_study_page(self.out)   # a browser can watch the study run
@@ -637,12 +629,13 @@ class StudyRun:
         self.initial = self.reference_run("initial", study.initial)
         parabola = self.reference_run("parabola", study.parabola())
         opt = study.data["optimizer"]
-        result = minimize_with_penalty(
-            self.evaluate, self.x0, constraints=self.constraints, describe=self.describe,
-            settings=study.penalty_settings(), i_lim=self.i_lim, powell=opt["powell"],
-            journal=journal, progress=self.report_progress,
-            first_direction=self.first_direction(opt["first_direction"]),
-        )
+        with self.progress.task(f"[{study.name}] optimization", self.i_lim, "simulations"):
+            result = minimize_with_penalty(
+                self.evaluate, self.x0, constraints=self.constraints, describe=self.describe,
+                settings=study.penalty_settings(), i_lim=self.i_lim, powell=opt["powell"],
+                journal=journal, progress=self.report_progress,
+                first_direction=self.first_direction(opt["first_direction"]),
+            )
         records = (journal.records() if journal is not None
                    else sorted({r["i"]: r for r in result.history}.values(), key=lambda r: r["i"]))
         if result.record is None:
@@ -817,17 +810,6 @@ def _fmt(value) -> str:
     return "   -      " if value is None else f"{value:.5g}"
 
 
-def _duration(seconds) -> str:
-    if not np.isfinite(seconds):
-        return "?"
-    seconds = int(round(seconds))
-    if seconds < 60:
-        return f"{seconds} s"
-    if seconds < 3600:
-        return f"{seconds // 60} min {seconds % 60:02d} s"
-    return f"{seconds // 3600} h {seconds % 3600 // 60:02d} min"
-
-
 def run_study(study, max_evals=None, progress=None, simulator=None, out_dir=None,
               workers: int = 1, scheduler: str | None = None) -> dict:
     """Run one single-route study into ``out_dir`` (default: the study's output folder), with
@@ -849,25 +831,6 @@ def _worker(study, max_evals, out_dir):
     return StudyRun(study, out_dir, None, None, max_evals).run()
 
 
-def progress_function(progress):
-    """The function given each progress line: ``True`` prints it, ``False`` drops it, None
-    sends it to the logger ``tcsim.study`` (level INFO), a callable is called with it."""
-    if progress is True:
-        return _print_line
-    if progress is False:
-        return log.debug
-    if progress is None:
-        return log.info
-    if not callable(progress):
-        raise TypeError(f"progress: expected True, False, None or a function of one line, got "
-                        f"{type(progress).__name__}")
-    return progress
-
-
-def _print_line(line: str):
-    print(line, flush=True)
-
-
 def run_multi(multi, max_evals=None, workers: int = 1, progress=None,
               scheduler: str | None = None, out_dir=None) -> list:
     """Run every route of a multi-route study into ``out_dir``/<route> (default: the study's
@@ -875,7 +838,7 @@ def run_multi(multi, max_evals=None, workers: int = 1, progress=None,
     study's own setting; see tcsim.study.cluster); writes report.md and report.csv; returns
     a StudyResult per route, in the study's order."""
     results = {}
-    progress = progress_function(progress)
+    progress = reporter(progress)
     out = Path(out_dir) if out_dir is not None else Path(multi.output)
     folders = {s.name: out / s.name for s in multi.studies}
     for study in multi.studies:  # every route's folder before the first route runs

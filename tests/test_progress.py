@@ -1,0 +1,132 @@
+"""Progress: plain lines with the count and the time left where the output is not a terminal, a
+bar rewritten in place where it is, nothing with -q; the time left ignores what was read back."""
+
+import io
+import re
+
+import pytest
+from fakes import study_file
+
+from tcsim.study import progress
+from tcsim.study.cli import main
+from tcsim.study.progress import Reporter, reporter
+
+
+class Clock:
+    def __init__(self):
+        self.now = 0.0
+
+    def __call__(self):
+        return self.now
+
+
+class FakeTerminal(io.StringIO):
+    encoding = "ascii"
+
+    def isatty(self):
+        return True
+
+
+@pytest.fixture
+def clock(monkeypatch):
+    c = Clock()
+    monkeypatch.setattr(progress, "_clock", c)
+    return c
+
+
+def test_plain_lines_carry_the_count_and_a_time_left_from_new_steps_only(clock):
+    lines = []
+    with Reporter(lines.append).task("[s] optimization", 5, "simulations") as task:
+        clock.now = 40.0                          # reading the journal back took 40 s
+        task.step("eval 1", new=False)
+        task.step("eval 2", new=False)
+        clock.now = 70.0                          # one new simulation: 30 s
+        task.step("eval 3")
+        clock.now = 90.0                          # a rejected curve: no simulation
+        task.step("eval 4", count=0)
+        clock.now = 130.0
+        task.step("eval 5")
+    assert lines == [
+        "eval 1  (1/5 simulations, reused)",
+        "eval 2  (2/5 simulations, reused)",
+        "eval 3  (3/5 simulations in 1 min 10 s, ~1 min 00 s left)",   # 2 left x 30 s
+        "eval 4  (3/5 simulations in 1 min 30 s, ~1 min 40 s left)",   # 2 x (50 s / 1)
+        "eval 5  (4/5 simulations in 2 min 10 s, ~45 s left)",         # 1 x (90 s / 2)
+    ]
+
+
+def test_a_bar_on_a_terminal_with_the_lines_above_it(clock, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "100")
+    monkeypatch.delenv("TERM", raising=False)
+    screen = FakeTerminal()
+    r = Reporter(stream=screen)
+    r("[s] initial curve: ok")                    # no task: a plain line
+    with r.task("[s] optimization", 4, "simulations"):
+        clock.now = 10.0
+        r.step("[s] eval 1")
+        with r.task("[s] inner", 2, "runs"):      # inside another: lines, not a second bar
+            r.step("inner 1")
+        clock.now = 20.0
+        r.step("[s] eval 2")
+    text = screen.getvalue()
+    # what the terminal shows at each moment: the text between the clearings of the last line
+    frames = text.split("\r\x1b[K")
+    assert frames[0] == "[s] initial curve: ok\n"
+    assert frames[1] == "[s] optimization |------------------------| 0/4 simulations in 0 s"
+    assert frames[2].startswith("[s] eval 1\n[s] optimization |######------------------| "
+                                "1/4 simulations in 10 s, ~30 s left")
+    assert frames[3].startswith("inner 1  (1/2 runs in 0 s, ~0 s left)\n")
+    assert frames[-2].startswith("[s] eval 2\n[s] optimization |############------------| "
+                                 "2/4 simulations in 20 s, ~20 s left")
+    assert frames[-1] == ""                       # the bar is gone when the task ends
+    bars = [f.rsplit("\n", 1)[-1] for f in frames]
+    assert all(len(b) < 100 for b in bars)
+
+
+def test_a_narrow_terminal_drops_the_bar_not_the_figures(clock, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "50")
+    screen = FakeTerminal()
+    with Reporter(stream=screen).task("[route01] optimization", 100, "simulations"):
+        pass
+    shown = screen.getvalue().split("\r\x1b[K")[1]
+    assert "|" not in shown and shown.startswith("[route01] optimization 0/100") and len(shown) < 50
+
+
+def test_quiet_writes_nothing_even_on_a_terminal():
+    screen = FakeTerminal()
+    r = Reporter(stream=screen)
+    r.quiet = True
+    with r.task("x", 2, "runs"):
+        r.step("one")
+        r("a line")
+    assert screen.getvalue() == ""
+
+
+def test_the_api_progress_argument():
+    lines = []
+    assert reporter(lines.append) is not reporter(lines.append)
+    r = reporter(lines.append)
+    assert reporter(r) is r
+    r("hello")
+    assert lines == ["hello"]
+    with pytest.raises(TypeError, match="progress: expected True, False, None or a function"):
+        reporter("yes")
+
+
+def test_the_command_line_draws_a_bar_on_a_terminal_and_nothing_with_q(tmp_path, fake,
+                                                                        monkeypatch, capsys):
+    monkeypatch.setenv("COLUMNS", "100")
+    path = study_file(tmp_path, i_lim=4)
+    screen = FakeTerminal()
+    monkeypatch.setattr("sys.stdout", screen)
+    assert main(["run", str(path)]) == 0
+    frames = screen.getvalue().split("\r\x1b[K")
+    bars = [f.rsplit("\n", 1)[-1] for f in frames if "optimization |" in f]
+    assert bars and re.fullmatch(r"\[short\] optimization \|[#-]{24}\| \d/4 simulations in .*",
+                                 bars[-1])
+    assert frames[-1].splitlines()[-1].startswith("short: QF1 ")  # after the bar is gone
+    screen = FakeTerminal()
+    monkeypatch.setattr("sys.stdout", screen)
+    assert main(["run", str(path), "-q"]) == 0
+    assert screen.getvalue().count("\n") == 1 and screen.getvalue().startswith("short: QF1 ")
+    assert "\r" not in screen.getvalue()
