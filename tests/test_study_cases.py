@@ -69,6 +69,10 @@ def test_each_evaluation_is_the_aggregate_of_its_cases(tmp_path, fake):
     speeds = sorted({float(line.split(",")[2]) for line in band[1:]})
     assert speeds == pytest.approx([80.0, 87.5, 95.0])
     assert len(band) == 1 + 3 * 3 and (out / "figures" / "criterion_speed.png").exists()
+    units = dict(line.split(",") for line in (out / "band_units.csv").read_text().splitlines())
+    assert list(units) == ["column"] + band[0].split(",")   # every column, in its order
+    assert units["criterion"] == "m/s^3" and units["speed_kmh"] == "km/h" and units["l0"] == "m"
+    assert units["PCT_standing"] == "%" and units["curve"] == ""
 
 
 def test_an_interrupted_evaluation_resumes_case_by_case(tmp_path, monkeypatch):
@@ -247,6 +251,10 @@ def test_noise_command_near_a_smooth_criterion_finds_its_slope_and_little_noise(
     result = json.loads((tmp_path / "out" / "noise" / "noise.json").read_text())
     rows = (tmp_path / "out" / "noise" / "noise.csv").read_text().splitlines()
     assert rows[0].split(",")[-2:] == ["v80", "v95"] and len(rows) == 1 + 5
+    units = (tmp_path / "out" / "noise" / "noise_units.csv").read_text().splitlines()
+    assert units[1:] == ["t,-", "QF,m/s^3", "fit,m/s^3", "residual,m/s^3", "status,", "reason,",
+                         "v80,m/s^3", "v95,m/s^3"]
+    assert result["units"]["slope"] == "m/s^3" and result["units"]["noise_relative"] == "-"
     # the stand-in's criterion is smooth in the coefficients: a clear slope, noise far below it
     assert result["ok"] == 5 and abs(result["slope"]) > 0
     assert result["resolvable_step"] < 0.1 * 0.01  # a tenth of the step shows the slope
@@ -263,6 +271,8 @@ def test_report_of_design_studies_writes_design_csv_from_their_bands(tmp_path, f
     [row] = list(csv.DictReader(open(folder / "design.csv")))
     assert row["study"] == "cases" and row["aggregate"] == "relative max"
     assert row["cases"] == "v80=80km/h;v95=95km/hx3" and row["QF_initial"] == "1.0"
+    units = dict(line.split(",") for line in (folder / "design_units.csv").read_text().splitlines())
+    assert units["QF_optimum"] == "m/s^3" and units["noise_relative"] == "-"
     band = [line.split(",") for line in (folder / "cases" / "band.csv").read_text().splitlines()[1:]]
     value = {(r[1], float(r[2])): float(r[5]) for r in band}
     worst = max(value[("best", v)] / value[("initial", v)] for v in (80.0, 87.5, 95.0))

@@ -22,7 +22,12 @@ def test_every_measure_and_the_tc_share(tmp_path, step, capsys, monkeypatch):
     before = set(tmp_path.rglob("*"))
     monkeypatch.chdir(tmp_path)
     assert main(args) == 0
-    assert set(tmp_path.rglob("*")) - before == {out}   # the table and nothing else
+    units_file = tmp_path / "table_units.csv"               # the table, its units, nothing else
+    assert set(tmp_path.rglob("*")) - before == {out, units_file}
+    units = dict(line.split(",") for line in units_file.read_text().splitlines()[1:])
+    assert list(units) == next(csv.reader(open(out)))       # every column
+    assert units["QF1_felt"] == "m/s^3" and units["l0"] == "m" and units["wall_time"] == "s"
+    assert units["TC_share_QF1_felt"] == "-" and units["ws2_arc_amplitude_mm"] == "mm"
     rows = list(csv.DictReader(open(out)))
     assert [r["curve"] for r in rows] == ["initial", "bloss", "parabola"]
     for row in rows:

@@ -76,6 +76,8 @@ def test_multi_route_study_writes_table2_report(tmp_path, fake):
     assert main(["run", str(path), "--workers", workers]) == 0
     rows = list(csv.DictReader(open(tmp_path / "multi" / "report.csv")))
     assert [(r["route"], r["criterion"]) for r in rows] == [("a", "QF1"), ("b", "QF2")]
+    units = dict(line.split(",") for line in open(tmp_path / "multi" / "report_units.csv").read().splitlines())
+    assert units["QF_optimum"] == "m/s^3" and units["H_mm"] == "mm" and units["ratio"] == "-"
     for r in rows:
         assert float(r["QF_optimum"]) <= float(r["QF_initial"])
         assert r["coefficients"].startswith("A5=") and float(r["l0"]) == 30.0

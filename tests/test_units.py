@@ -41,3 +41,9 @@ def test_a_speed_given_in_m_s_is_the_study_speed_unchanged():
     study = load_study(STUDIES / "route01.yaml", route={"speed": 24.258333, "speed_kmh": None})
     assert study.speed == 24.258333
     assert study.route_data["speed_kmh"] == units.kmh(24.258333)
+
+
+def test_a_column_of_several_criteria_names_each_unit():
+    from tcsim.study.criteria import criterion_unit
+    assert criterion_unit(["QF1", "QF2", "QF1"]) == "m/s^3"
+    assert criterion_unit(["QF1", "PCT_standing"]) == "PCT_standing %; QF1 m/s^3"

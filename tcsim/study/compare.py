@@ -26,7 +26,7 @@ from pathlib import Path
 
 from tcsim import geometry, timeseries
 from tcsim.objectives import MEASURES, quality_function
-from tcsim.study.criteria import SPEED_COLUMNS, speed_rows
+from tcsim.study.criteria import SPEED_COLUMNS, speed_rows, speed_units
 from tcsim.study.progress import reporter
 from tcsim.study.results import NAMED_CURVES, write_csv
 from tcsim.study.runner import StudyRun, named_curve
@@ -36,6 +36,8 @@ from tcsim.units import ms
 COLUMNS = (["study", "curve", "l0", "status"]
            + [f"QF1_{m}" for m in MEASURES] + ["QF1_felt_lowpass", "TC_share_QF1_felt"]
            + [f"QF2_{m}" for m in MEASURES] + ["ws2_arc_amplitude_mm", "wall_time"])
+UNITS = dict({c: "m/s^3" for c in COLUMNS if c.startswith(("QF1_", "QF2_"))}, study="", curve="",
+             l0="m", status="", TC_share_QF1_felt="-", ws2_arc_amplitude_mm="mm", wall_time="s")
 
 _COEFFICIENT = re.compile(r"^\s*A(\d+)\s*=\s*(\S+)\s*$")
 _NAME = re.compile(r"[A-Za-z0-9][\w.+-]*")
@@ -142,7 +144,8 @@ def compare_run(study: Study, spec: str, lowpass_hz: float, progress=None,
 def compare(studies: list, specs: list, lowpass_hz: float = 10.0, out=None, progress=None,
             speeds=None, workers: int = 1, keep_runs=None) -> list:
     """Rows of :func:`compare_run` for every study and curve, or with ``speeds`` [km/h] those
-    of :func:`speed_rows` (in ``workers`` processes); written to ``out`` (CSV) if given. The
+    of :func:`speed_rows` (in ``workers`` processes); written to ``out`` (CSV, its units beside
+    it in <name>_units.csv) if given. The
     runs are kept (and reused) under ``keep_runs``/<study>/ if given, else only in memory."""
     progress = reporter(progress)  # one counted task over every run (tcsim.study.progress)
     if speeds:
@@ -161,7 +164,7 @@ def compare(studies: list, specs: list, lowpass_hz: float = 10.0, out=None, prog
             rows = [compare_run(study, spec, lowpass_hz, progress, keep_runs) for study in studies
                     for spec in specs]
     if out is not None:
-        write_csv(rows, out, SPEED_COLUMNS if speeds else COLUMNS)
+        write_csv(rows, out, *((SPEED_COLUMNS, speed_units(studies)) if speeds else (COLUMNS, UNITS)))
     return rows
 
 

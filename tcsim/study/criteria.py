@@ -12,6 +12,7 @@ from pathlib import Path
 from tcsim import comfort
 from tcsim.objectives import COMFORT_FILTERED, criterion_value
 from tcsim.study.cases import Case
+from tcsim.study.plots import QF_UNITS
 from tcsim.units import kmh
 
 # a row of a curve at a speed: the study's criterion, the paper's QF1 and QF2, the
@@ -20,6 +21,25 @@ from tcsim.units import kmh
 SPEED_COLUMNS = ("study", "curve", "speed_kmh", "l0", "status", "criterion", "QF1", "QF2",
                  "QF1_filtered", "QF2_filtered", "PCT_standing", "PCT_seated", "PCT_lateral",
                  "PCT_roll", "reason")
+_SPEED_UNITS = {"study": "", "curve": "", "speed_kmh": "km/h", "l0": "m", "status": "",
+                "QF1": "m/s^3", "QF2": "m/s^3", "QF1_filtered": "m/s^3", "QF2_filtered": "m/s^3",
+                "PCT_standing": "%", "PCT_seated": "%", "PCT_lateral": "%", "PCT_roll": "%",
+                "reason": ""}
+
+
+def criterion_unit(criteria) -> str:
+    """The unit of a column holding the value of each row's criterion (one of ``criteria``):
+    theirs if they share one, else each criterion's ("QF1 m/s^3; PCT_standing %")."""
+    criteria = sorted(set(criteria))
+    units = {QF_UNITS.get(c, "?") for c in criteria}
+    if len(units) == 1:
+        return units.pop()
+    return "; ".join(f"{c} {QF_UNITS.get(c, '?')}" for c in criteria)
+
+
+def speed_units(studies) -> dict:
+    """{column: unit} of SPEED_COLUMNS for the rows of ``studies`` (band.csv, compare --speed)."""
+    return dict(_SPEED_UNITS, criterion=criterion_unit(s.criterion for s in studies))
 
 
 def criteria_row(study, ts: dict, route) -> dict:

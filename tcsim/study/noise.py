@@ -11,7 +11,8 @@ it gives the smallest step whose smooth change equals the noise, h_min = noise /
 
     tcsim noise STUDY [--curve initial] [--direction parabola|A5|A4|...] [--step H] [--points N]
 
-writes noise.json and noise.csv (with each case's own value) into <output>/noise/ and prints
+writes noise.json (with a ``units`` table) and noise.csv (with each case's own value; its units
+in noise_units.csv) into <output>/noise/ and prints
 the figures. Powell's xtol
 (in parameter units) below h_min, or its ftol below the relative noise, asks for more than the
 criterion holds.
@@ -27,6 +28,7 @@ import numpy as np
 from tcsim import geometry
 from tcsim.atomic import write_atomic
 from tcsim.study.compare import parse_curve
+from tcsim.study.plots import QF_UNITS
 from tcsim.study.results import write_csv
 from tcsim.study.runner import StudyRun
 
@@ -102,9 +104,15 @@ def estimate(study, curve_spec="initial", which="parabola", step=1e-3, points=4,
     result.update(study=study.name, criterion=study.criterion, curve=label,
                   direction=which, unit_direction=d.tolist(), step=step, points=len(rows),
                   ok=len(ok), cases=[c.to_dict() for c in study.cases])
+    unit = QF_UNITS.get(study.criterion, "?")  # t and the steps: coefficient units (-)
+    result["units"] = {k: unit if k in ("value", "slope", "curvature", "noise") else "-"
+                       for k in ("value", "slope", "curvature", "noise", "noise_relative",
+                                 "resolvable_step", "step")}
     folder = Path(study.output) / FOLDER
     folder.mkdir(parents=True, exist_ok=True)
     write_atomic(folder / "noise.json", json.dumps(result, indent=1) + "\n")
-    write_csv(rows, folder / "noise.csv", COLUMNS + tuple(c.name for c in study.cases))
+    columns = COLUMNS + tuple(c.name for c in study.cases)
+    write_csv(rows, folder / "noise.csv", columns, dict(
+        {c: unit for c in columns}, t="-", status="", reason=""))
     result["folder"] = str(folder)
     return result

@@ -7,6 +7,7 @@ from pathlib import Path
 from tcsim.atomic import write_atomic
 from tcsim.geometry import FAMILIES
 from tcsim.optimize import STATUS_GEOMETRY
+from tcsim.study.criteria import criterion_unit
 from tcsim.study.journal import FILENAME, JournalError, read_records
 from tcsim.study.plots import FOLDER as FIGURES
 from tcsim.study.plots import folder_figures, save, study_figures
@@ -15,6 +16,19 @@ from tcsim.study.results import ResultFileError, curve_of, read_csv, read_json, 
 COLUMNS = ("route", "criterion", "degree", "R", "H_mm", "a_lim", "l0", "speed_kmh", "QF_initial",
            "QF_optimum", "ratio", "QF_parabola", "ratio_parabola", "evaluations",
            "best_evaluation", "penalty_peaks", "slope_start", "slope_end", "coefficients")
+# report.csv's and design.csv's units (report_units.csv, design_units.csv); "criterion": the
+# unit of the rows' criteria
+_UNITS = dict({c: "-" for c in ("degree", "ratio", "ratio_parabola", "evaluations",
+                                "best_evaluation", "penalty_peaks", "slope_start", "slope_end",
+                                "noise_relative", "band_worst_vs_initial", "band_worst_vs_parabola",
+                                "band_worst_vs_families", "pct_lateral_share")},
+              R="m", H_mm="mm", a_lim="m/s^2", l0="m", speed_kmh="km/h")
+_CRITERION_VALUES = ("QF_initial", "QF_optimum", "QF_parabola", "noise")
+
+
+def _units(rows: list, columns) -> dict:
+    unit = criterion_unit(r["criterion"] for r in rows)
+    return {c: unit if c in _CRITERION_VALUES else _UNITS.get(c, "") for c in columns}
 
 
 def penalty_peaks(records: list) -> int:
@@ -64,7 +78,7 @@ def write_report(folder, bests: list, rows=None) -> tuple[Path, Path]:
     folder.mkdir(parents=True, exist_ok=True)
     rows = rows or [_row(b, folder) for b in bests]
     csv_path, md_path = folder / "report.csv", folder / "report.md"
-    write_csv(rows, csv_path, COLUMNS)
+    write_csv(rows, csv_path, COLUMNS, _units(rows, COLUMNS))
     heads = ("route", "criterion", "degree", "R [m]", "H [mm]", "a_lim [m/s^2]", "l0 [m]",
              "v [km/h]", "QF initial", "QF optimum", "optimum / initial", "QF parabola",
              "optimum / parabola", "simulations", "optimum at evaluation", "penalty peaks",
@@ -131,7 +145,7 @@ def write_design(folder, bests: list, rows=None) -> tuple[Path, Path]:
     folder = Path(folder)
     rows = rows or [_design_row(b, folder) for b in bests]
     csv_path, md_path = folder / "design.csv", folder / "design.md"
-    write_csv(rows, csv_path, DESIGN_COLUMNS)
+    write_csv(rows, csv_path, DESIGN_COLUMNS, _units(rows, DESIGN_COLUMNS))
     lines = ["# Design studies", "", "Aggregates of each curve over the study's cases; the band "
              "columns compare the optimum with the initial curve, the parabola and the families "
              "(band_curves) at the cases' "

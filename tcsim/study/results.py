@@ -14,6 +14,7 @@ from pathlib import Path
 
 from tcsim import geometry, timeseries
 from tcsim.atomic import ResultFileError, atomic_path
+from tcsim.units import write_table
 
 RUNS = ("initial", "parabola", "best")  # the reference runs, runs/<label>/
 # the curves a study names: its own and the families of practice, each at its own length
@@ -134,14 +135,17 @@ def versions() -> dict:
     return out
 
 
-def write_csv(rows: list, path, columns):
-    """The rows as CSV (written atomically)."""
+def write_csv(rows: list, path, columns, units: dict | None = None):
+    """The rows as CSV (written atomically); with ``units`` ({column: unit}), the units table
+    beside it (tcsim.units.write_table: <name>_units.csv)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     with atomic_path(path) as tmp, open(tmp, "w", newline="") as fh:
         writer = csv.DictWriter(fh, fieldnames=columns, extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
+    if units is not None:
+        write_table(path, {c: units[c] for c in columns})
 
 
 _EXTRA = "(values beyond the columns)"

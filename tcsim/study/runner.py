@@ -687,7 +687,8 @@ class StudyRun:
                  == (self.study.vehicle_path, self.study.track_path)}
         rows = criteria.speed_rows(self, curves, band_speeds(self.cases), self.out / "runs" / "band",
                                   known)
-        write_csv(rows, self.out / plots.BAND, criteria.SPEED_COLUMNS)
+        write_csv(rows, self.out / plots.BAND, criteria.SPEED_COLUMNS,
+                  criteria.speed_units([self.study]))
         return {"criterion_speed": plots.speed_figure(rows, self.study.criterion,
                                                      [c.speed_kmh for c in self.cases])}
 
