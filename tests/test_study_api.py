@@ -25,16 +25,21 @@ def test_one_optimization_in_memory_writes_nothing(tmp_path, monkeypatch, fake):
     assert list(tmp_path.iterdir()) == []  # nothing written anywhere
     assert result.out_dir is None and any("done" in line for line in lines)
     assert result.QF <= result.QF_initial and result.QF_parabola > 0
-    assert set(result.coefficients) == {3, 4, 5}
+    assert list(result.coefficients) == ["A5", "A4", "A3"]  # the paper's names, as in the files
     a = result.coefficients  # IDZ=1: the curve meets k(l0) = 1/R, sum j (j - 1) A_j = 1
-    assert 20 * a[5] + 12 * a[4] + 6 * a[3] == pytest.approx(1.0, abs=1e-12)
-    assert result.curve.coefficients == a and result.curve.l0 == 30.0
+    assert 20 * a["A5"] + 12 * a["A4"] + 6 * a["A3"] == pytest.approx(1.0, abs=1e-12)
+    assert result.curve.coefficients == {5: a["A5"], 4: a["A4"], 3: a["A3"]}
+    assert result.curve.l0 == 30.0
+    assert list(result.history.columns[result.history.columns.str.match(r"A\d")]) == list(a)
     assert 1 <= len({r["i"] for r in result.evaluations}) == len(result.evaluations)
     assert result.evaluations[0]["QF"] == result.QF_initial
     # the same study into a folder: the same numbers
     on_disk = tcsim.load_study("smoke", optimizer={"i_lim": 5}).run(out_dir=tmp_path / "out")
     assert on_disk.QF == result.QF and on_disk.coefficients == result.coefficients
-    assert json.loads((tmp_path / "out" / "best.json").read_text())["QF"] == result.QF
+    saved = json.loads((tmp_path / "out" / "best.json").read_text())
+    assert saved["QF"] == result.QF and saved["coefficients"] == result.coefficients
+    journal = [json.loads(line) for line in open(tmp_path / "out" / "evaluations.jsonl")]
+    assert all(list(r["coefficients"]) == ["A5", "A4", "A3"] for r in journal)
 
 
 def test_figures_have_titles_marks_and_units(monkeypatch, fake):

@@ -75,7 +75,7 @@ def test_a_family_as_initial_curve(tmp_path, monkeypatch):
     initial = json.loads((out / "runs" / "initial" / "run.json").read_text())
     assert initial["family"] == "cosine"                 # the reference run is the family
     assert best["initial_family"]["family"] == "cosine"
-    assert set(best["coefficients"]) == {str(j) for j in range(3, 8)}
+    assert list(best["coefficients"]) == [f"A{j}" for j in range(7, 2, -1)]
     assert (out / "figures" / "curvature.png").exists()
     # evaluation 1 is the polynomial start, simulated: not the family's initial run
     first = json.loads((out / "evaluations.jsonl").read_text().splitlines()[0])

@@ -34,8 +34,8 @@ def test_run_writes_every_result_and_a_rerun_simulates_nothing(tmp_path, fake):
     assert set(saved["versions"]) >= {"tcsim", "exudyn", "numpy", "scipy", "python"}
     assert saved["formula"].startswith("y = 1/1200 * (")
     # the coefficients meet IDZ=1, and the optimum is not worse than the Bloss start
-    assert 20 * saved["coefficients"]["5"] + 12 * saved["coefficients"]["4"] \
-        + 6 * saved["coefficients"]["3"] == pytest.approx(1.0)
+    assert 20 * saved["coefficients"]["A5"] + 12 * saved["coefficients"]["A4"] \
+        + 6 * saved["coefficients"]["A3"] == pytest.approx(1.0)
     journal = [json.loads(line) for line in (out / "evaluations.jsonl").read_text().splitlines()]
     assert journal[0]["QF"] == pytest.approx(saved["QF_initial"])  # evaluation 1: initial curve
     assert saved["QF"] <= saved["QF_initial"] and saved["QF"] == best["QF"]

@@ -10,6 +10,11 @@ coordinate l is taken as arc length (docs/conventions.md), so k is also the head
 
 Condition IDZ=1 (normalization): g(1) = 1, i.e. k(l0) = 1/R and h(l0) = H.
 Condition IDZ=2 (tangency): also i(0) = i(l0) = 0, i.e. A_3 = 0 and g'(1) = 0.
+
+Coefficient keys: a TransitionCurve holds A_j by the power j (an int); every result (best.json,
+run.json, summary.json, the journal, StudyResult.coefficients, the history's columns, ``--curve
+A5=...``) names it as the paper does, "A5" (:func:`coefficient_names`, highest power first).
+A curve takes either key, and "5" of files written before 2026-12-16 (:func:`coefficient_power`).
 """
 
 from __future__ import annotations
@@ -23,6 +28,26 @@ from numpy.polynomial import polynomial as P
 
 MIN_DEGREE = 3
 MAX_DEGREE = 11
+
+
+def coefficient_power(key) -> int:
+    """The power j of a coefficient's key: j, its name "A5" (or "a5"), or "5" (older files);
+    raises ValueError for another key."""
+    text = key[1:] if isinstance(key, str) and key[:1] in ("A", "a") else key
+    try:
+        j = int(text)
+    except (TypeError, ValueError):
+        raise ValueError(f"a coefficient's key is A<j> (e.g. A5) or the power j, got {key!r}") from None
+    if isinstance(key, float) and key != j:
+        raise ValueError(f"a coefficient's power is an integer, got {key!r}")
+    return j
+
+
+def coefficient_names(coefficients: dict) -> dict:
+    """{"A5": A_5, "A4": A_4, ...}: coefficients by any key (:func:`coefficient_power`) under
+    their names, highest power first, as floats."""
+    powers = {coefficient_power(k): float(a) for k, a in coefficients.items()}
+    return {f"A{j}": powers[j] for j in sorted(powers, reverse=True)}
 
 
 def _check_positive(name: str, value: float) -> float:
@@ -108,15 +133,16 @@ class TransitionCurve(ShapedCurve):
             )
         object.__setattr__(self, "H", H)
         coefficients = {}
-        for j, a in dict(self.coefficients).items():
-            if int(j) != j or not MIN_DEGREE <= int(j) <= degree:
+        for key, a in dict(self.coefficients).items():
+            j = coefficient_power(key)
+            if not MIN_DEGREE <= j <= degree:
                 raise ValueError(
                     f"coefficient index A_{j} is outside 3..{degree} for a curve of degree {degree}"
                 )
             a = float(a)
             if not np.isfinite(a):
                 raise ValueError(f"coefficient A_{j} is not finite: {a!r}")
-            coefficients[int(j)] = a
+            coefficients[j] = a
         object.__setattr__(
             self, "coefficients", {j: coefficients.get(j, 0.0) for j in range(degree, 2, -1)}
         )

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from tcsim.atomic import write_atomic
-from tcsim.geometry import FAMILIES
+from tcsim.geometry import FAMILIES, coefficient_names
 from tcsim.optimize import STATUS_GEOMETRY
 from tcsim.study.criteria import criterion_unit
 from tcsim.study.journal import FILENAME, JournalError, read_records
@@ -59,8 +59,8 @@ def _row(best: dict, folder: Path) -> dict:
 
 def _coefficients_text(best: dict) -> str:
     """"A5=...;A4=...;A3=..." of best.json's optimum at full precision ("" for none)."""
-    return ";".join(f"A{j}={a!r}" for j, a in
-                    sorted((best["coefficients"] or {}).items(), key=lambda kv: -int(kv[0])))
+    return ";".join(f"{name}={a!r}" for name, a in
+                    coefficient_names(best["coefficients"] or {}).items())
 
 
 def _cell(value) -> str:

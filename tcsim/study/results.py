@@ -23,8 +23,9 @@ MODELS = "models"                       # folder of the resolved vehicle and tra
 
 
 def coefficients_json(curve) -> dict:
-    """{"j": A_j} of a curve, as stored in run.json and best.json."""
-    return {str(j): float(a) for j, a in curve.coefficients.items()}
+    """{"A5": A_5, ...} of a curve, as stored in run.json, best.json and the journal
+    (tcsim.geometry.coefficient_names)."""
+    return geometry.coefficient_names(curve.coefficients)
 
 
 def curve_of(run: dict):

@@ -139,8 +139,9 @@ class StudyResult:
     """The outcome of one optimization (Study.run).
 
     QF, QF_initial, QF_parabola: the criterion of the optimum, of the initial curve and of the
-    3rd-degree parabola [m/s^3 for QF1 and QF2, m/s^2 for ACC]; coefficients: {j: A_j} of the
-    optimum; curve: its TransitionCurve; evaluations: the journal's records (one per
+    3rd-degree parabola [m/s^3 for QF1 and QF2, m/s^2 for ACC]; coefficients: {"A5": A_5, ...}
+    of the optimum (the keys of best.json and the journal; curve.coefficients holds them by
+    power j); curve: its TransitionCurve; evaluations: the journal's records (one per
     evaluation); best: the content of best.json; runs: {label: (run.json content, time
     series)} of the reference runs; out_dir: the result folder, or None.
     """
@@ -415,7 +416,7 @@ class StudyRun:
             return None
         info = _read_if_complete(folder / "run.json")  # a damaged one: simulated again
         if (info.get("study") != self.fingerprint
-                or any(info.get(k) != v for k, v in geometry.curve_record(curve).items())
+                or not geometry.holds_curve(info, curve)
                 or info.get("l0") != curve.l0 or info.get("speed") != case.speed):
             return None
         ts_path = folder / timeseries.FILENAME
@@ -741,7 +742,7 @@ class StudyRun:
                 f"(initial {_fmt(self.initial['QF'])}, parabola {_fmt(parabola['QF'])}), "
                 f"{result.n_simulations} simulations ({result.n_new_simulations} new), "
                 f"{result.stop_reason}" + (f"; {self.out}" if self.out else ""))
-        coefficients = dict(best_curve.coefficients) if best_curve is not None else {}
+        coefficients = coefficients_json(best_curve) if best_curve is not None else {}
         return StudyResult(study, result.value, self.initial["QF"], parabola["QF"],
                            coefficients, best_curve, records, best, runs, self.out,
                            np.asarray(result.x, dtype=float))

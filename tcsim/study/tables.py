@@ -6,6 +6,7 @@ into one row per evaluation, the units in ``frame.attrs["units"]``.
 
 from __future__ import annotations
 
+from tcsim.geometry import coefficient_names
 from tcsim.study.plots import QF_UNITS
 
 # record keys kept as columns, in this order: (key, unit)
@@ -33,9 +34,9 @@ def evaluations_frame(records: list, criterion: str):
         row = {"i": r.get("i"), "status": r.get("status"), "reason": r.get("reason"),
                criterion: r.get("QF")}
         row.update({k: r.get(k) for k, _ in _COLUMNS[3:]})
-        for j, a in sorted((r.get("coefficients") or {}).items(), key=lambda kv: -int(kv[0])):
-            row[f"A{j}"] = a
-            units[f"A{j}"] = "-"  # the paper's A_j are dimensionless (3.1)
+        for name, a in coefficient_names(r.get("coefficients") or {}).items():  # "5": older
+            row[name] = a
+            units[name] = "-"  # the paper's A_j are dimensionless (3.1)
         for name, v in (r.get("constraints") or {}).items():
             row[f"constraint_{name}"] = v
             units[f"constraint_{name}"] = "-"
