@@ -130,3 +130,25 @@ def test_the_command_line_draws_a_bar_on_a_terminal_and_nothing_with_q(tmp_path,
     assert main(["run", str(path), "-q"]) == 0
     assert screen.getvalue().count("\n") == 1 and screen.getvalue().startswith("short: QF1 ")
     assert "\r" not in screen.getvalue()
+
+
+def test_a_stability_scan_counts_its_nonlinear_runs(monkeypatch, clock):
+    from types import SimpleNamespace
+
+    from tcsim import stability
+    mode = SimpleNamespace(frequency=1.0, damping_ratio=0.1)
+    monkeypatch.setattr(stability, "linear_scan", lambda vehicle, track, speeds: [[mode]] * len(speeds))
+    monkeypatch.setattr(stability, "hunting", lambda modes: mode)
+    runs = []
+
+    def run(vehicle, track, speed, d, length, **where):
+        clock.now += 20.0                         # each nonlinear run: 20 s
+        runs.append((round(3.6 * speed), d, bool(where)))
+        return stability.Motion(1e-4, 0.5, 1.0, 0.01, "none", "ok", (0.0, 0.0))
+    monkeypatch.setattr(stability, "disturbed_run", run)
+    lines = []
+    stability.stability_table(None, None, [60.0, 80.0], progress=lines.append)
+    assert len(runs) == 4 and lines[0].startswith("stability: 60 km/h, ")
+    assert lines[0].endswith("mm disturbance on the straight  (1/4 nonlinear runs in 20 s, "
+                             "~1 min 00 s left)")
+    assert lines[-1].endswith("(4/4 nonlinear runs in 1 min 20 s)")
