@@ -43,6 +43,7 @@ Contact quantities (Q, Y, creepages, angles) are averages over each sampling per
 
 from __future__ import annotations
 
+import contextvars
 import json
 import logging
 import math
@@ -62,6 +63,11 @@ from tcsim.atomic import ResultFileError, write_atomic
 from tcsim.config import ArgumentError, Key
 
 SOLUTION_FILE = "solution.sol"  # Exudyn's solution file in a run's folder
+# a function of (simulated time, end time) [s] that a run calls about every WATCH_PERIOD s of
+# wall time from its post-step function: progress inside a run (tcsim.study.progress sets it
+# in a thread while a task is open; a context variable, so other threads' runs are not seen)
+WATCH = contextvars.ContextVar("tcsim_simulation_watch", default=None)
+WATCH_PERIOD = 0.5  # [s] of wall time
 SOLVERS = ("DOPRI5", "RK44", "RK67", "ExplicitMidpoint", "ExplicitEuler")
 
 
@@ -291,10 +297,14 @@ class _Monitor:
         self.status, self.reason = "ok", ""
         self.wall0 = time.perf_counter()
         self.seconds = 0.0                  # wall time spent here [s]
+        self.watch, self.t_end, self.watched = WATCH.get(), 0.0, self.wall0
 
     def record(self, mbs, t):
         start = time.perf_counter()
         ok = self._record(mbs, t)
+        if self.watch is not None and start - self.watched > WATCH_PERIOD:
+            self.watched = start
+            self.watch(t, self.t_end)
         self.seconds += time.perf_counter() - start
         return ok
 
@@ -407,6 +417,7 @@ def simulate(route, vehicle, track, speed, settings=None, out_dir=None) -> Simul
         from tcsim.contact.derailment import nadal_limit
         nadal = float(nadal_limit(math.radians(70.0), vehicle.friction))
     monitor = _Monitor(system, settings, nadal, vehicle.static_wheel_load)
+    monitor.t_end = t_end
     mbs = system.mbs
     mbs.SetPostStepUserFunction(monitor.record)
     sim = exu.SimulationSettings()

@@ -9,7 +9,7 @@ from fakes import study_file
 
 from tcsim.study import progress
 from tcsim.study.cli import main
-from tcsim.study.progress import Reporter, reporter
+from tcsim.study.progress import CLEAR, Reporter, reporter
 
 
 class Clock:
@@ -152,3 +152,47 @@ def test_a_stability_scan_counts_its_nonlinear_runs(monkeypatch, clock):
     assert lines[0].endswith("mm disturbance on the straight  (1/4 nonlinear runs in 20 s, "
                              "~1 min 00 s left)")
     assert lines[-1].endswith("(4/4 nonlinear runs in 1 min 20 s)")
+
+
+def test_a_run_under_way_shows_on_the_bar_and_in_a_line_a_minute(clock, monkeypatch):
+    from tcsim.simulate import WATCH
+    monkeypatch.setenv("COLUMNS", "100")
+    screen = FakeTerminal()
+    with Reporter(stream=screen).task("[s] compare", 2, "simulations"):
+        WATCH.get()(12.5, 40.2)                   # what a run in this thread calls
+    assert screen.getvalue().split(CLEAR)[-2].endswith("0/2 simulations in 0 s, run 12.5/40.2 s")
+    assert WATCH.get() is None                    # the task's end takes it away
+    lines = []
+    with Reporter(lines.append).task("[s] compare", 2, "simulations") as task:
+        clock.now = 30.0
+        WATCH.get()(10.0, 40.0)                   # half a minute: no line yet
+        clock.now = 61.0
+        WATCH.get()(20.0, 40.0)
+        task.step("done 1")
+        clock.now = 100.0
+        WATCH.get()(5.0, 40.0)                    # 39 s after the last line
+    assert lines == ["[s] compare: the run is at 20.0 of 40.0 s",
+                     "done 1  (1/2 simulations in 1 min 01 s, ~1 min 01 s left)"]
+
+
+@pytest.mark.slow
+def test_a_simulation_tells_the_watch_its_simulated_time(monkeypatch):
+    from tcsim import simulate as simulation
+    from tcsim.geometry import Route, standard_curve
+    from tcsim.model.parameters import builtin
+    route = Route(standard_curve(degree=5, R=1200.0, H=0.075, l0=48.73), straight_length=10.0,
+                  arc_length=40.0)
+    monkeypatch.setattr(simulation, "WATCH_PERIOD", 0.0)  # at every step
+    seen = []
+    token = simulation.WATCH.set(lambda t, t_end: seen.append((t, t_end)))
+    try:  # a run the lateral limit stops after a few steps
+        r = simulation.simulate(route, builtin("vehicle", "freight_2axle"),
+                                builtin("track", "flexible_discrete"), 20.0,
+                                settings=dict(disturbance=0.004, lateral_limit=0.002))
+    finally:
+        simulation.WATCH.reset(token)
+    assert r.status == "derailed" and len(seen) >= 2
+    t, t_end = zip(*seen)
+    assert list(t) == sorted(t) and t[-1] <= r.summary["simulated_time"] + 1e-12
+    end = (r.summary["s_end"] - r.summary["s_start"]) / 20.0   # the whole run's end time
+    assert all(e == pytest.approx(end) for e in t_end) and end > 10 * t[-1]

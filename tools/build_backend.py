@@ -22,7 +22,7 @@ _SKIP = shutil.ignore_patterns(".git", ".ci", "output", "build", "dist", "*.egg-
 
 
 @contextmanager
-def _out_of_tree():
+def _copy_of_the_tree():
     """The working directory set to a temporary copy of the tree for the block."""
     here = os.getcwd()
     with tempfile.TemporaryDirectory(prefix="tcsim-build-") as tmp:
@@ -35,37 +35,23 @@ def _out_of_tree():
             os.chdir(here)
 
 
-def _absolute(path):
-    return None if path is None else os.path.abspath(path)
+def _out_of_tree(hook):
+    """A setuptools hook run in a copy of the tree; its folder arguments (the only strings
+    among them) made absolute first, so that they still name the caller's folders."""
+    def run(*args, **kwargs):
+        args = [os.path.abspath(a) if isinstance(a, str) else a for a in args]
+        kwargs = {k: os.path.abspath(a) if isinstance(a, str) else a for k, a in kwargs.items()}
+        with _copy_of_the_tree():
+            return hook(*args, **kwargs)
+    run.__name__ = hook.__name__
+    return run
 
 
-def get_requires_for_build_wheel(config_settings=None):
-    with _out_of_tree():
-        return _setuptools.get_requires_for_build_wheel(config_settings)
-
-
-def prepare_metadata_for_build_wheel(metadata_directory, config_settings=None):
-    target = _absolute(metadata_directory)
-    with _out_of_tree():
-        return _setuptools.prepare_metadata_for_build_wheel(target, config_settings)
-
-
-def build_wheel(wheel_directory, config_settings=None, metadata_directory=None):
-    target, metadata = _absolute(wheel_directory), _absolute(metadata_directory)
-    with _out_of_tree():
-        return _setuptools.build_wheel(target, config_settings, metadata)
-
-
-def get_requires_for_build_sdist(config_settings=None):
-    with _out_of_tree():
-        return _setuptools.get_requires_for_build_sdist(config_settings)
-
-
-def build_sdist(sdist_directory, config_settings=None):
-    target = _absolute(sdist_directory)
-    with _out_of_tree():
-        return _setuptools.build_sdist(target, config_settings)
-
+get_requires_for_build_wheel = _out_of_tree(_setuptools.get_requires_for_build_wheel)
+prepare_metadata_for_build_wheel = _out_of_tree(_setuptools.prepare_metadata_for_build_wheel)
+build_wheel = _out_of_tree(_setuptools.build_wheel)
+get_requires_for_build_sdist = _out_of_tree(_setuptools.get_requires_for_build_sdist)
+build_sdist = _out_of_tree(_setuptools.build_sdist)
 
 # editable: in place
 get_requires_for_build_editable = _setuptools.get_requires_for_build_editable

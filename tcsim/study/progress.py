@@ -17,6 +17,11 @@ own steps only: a step read from a journal or reused from a run folder (``new=Fa
 towards the total but not towards the rate. A task opened inside another one (or in another
 thread while one is shown) gives lines, not a second bar.
 
+Inside a run (a simulation in the task's thread; tcsim.simulate.WATCH) the bar ends with the
+run's simulated time, ``run 12.5/40.2 s``, updated twice a second; in plain lines a run says
+how far it got once a minute (``[route01] optimization: the run is at 12.5 of 40.2 s``), so a
+short run adds no line.
+
 The Python API's ``progress``: True prints (a bar on a terminal), False keeps quiet (the
 logger ``tcsim.study`` at DEBUG), None sends the lines to that logger at INFO, a function is
 given each line (:func:`reporter`). The command line's ``-q`` sets :attr:`Reporter.quiet`.
@@ -36,6 +41,7 @@ log = logging.getLogger("tcsim.study")
 BAR_WIDTH = 24  # characters of the bar itself, at most
 FIGURES_WIDTH = 45  # room for '100/100 simulations in 1 h 10 min, ~2 h 30 min left'
 CLEAR = "\r\x1b[K"  # to the start of the line, erased (the bar's line)
+LINE_PERIOD = 60.0  # [s] of wall time between the plain lines of a run under way
 _clock = time.perf_counter
 
 
@@ -59,8 +65,10 @@ class Task:
         self.reporter, self.label, self.total, self.unit = reporter, label, int(total), unit
         self.bar = bar
         self.done = self.new = 0
-        self.started = self.since = _clock()  # since: the first of the new steps
+        # since: the first of the new steps; since_line: the last line
+        self.started = self.since = self.since_line = _clock()
         self.closed = False
+        self.within, self.watch = "", None  # the run under way; the WATCH it set (a token)
         if self.total <= 0:
             self.close()
 
@@ -68,6 +76,7 @@ class Task:
         """``count`` units done (0: a line of the task that finishes none), with their line;
         ``new``: done by this run (not read from a journal or a run folder)."""
         self.done += count
+        self.within, self.since_line = "", _clock()
         if new:
             self.new += count
         elif self.new == 0:  # the journal's steps take no time: the rate starts after them
@@ -92,17 +101,32 @@ class Task:
 
     def render(self, columns: int, fill="#", empty="-") -> str:
         """The bar's line, at most ``columns - 1`` characters."""
-        figures = self.figures()
         # the bar's width is the same at every step: room is kept for the longest figures
         width = min(BAR_WIDTH, columns - len(self.label) - FIGURES_WIDTH - 5)
-        if width < 8:  # too narrow: the figures alone
-            return f"{self.label} {figures}"[:columns - 1]
-        full = round(width * min(self.done / self.total, 1.0))
-        return f"{self.label} |{fill * full}{empty * (width - full)}| {figures}"[:columns - 1]
+        head = self.label
+        if width >= 8:  # else too narrow: the figures alone
+            full = round(width * min(self.done / self.total, 1.0))
+            head += f" |{fill * full}{empty * (width - full)}|"
+        line = f"{head} {self.figures()}"
+        if self.within and len(line) + len(self.within) + 2 < columns:
+            line += f", {self.within}"
+        return line[:columns - 1]
+
+    def simulated(self, t: float, t_end: float):
+        """A run of the task is at simulated time t of t_end [s] (tcsim.simulate.WATCH)."""
+        self.within = f"run {t:.1f}/{t_end:.1f} s"
+        if self.bar:
+            self.reporter.write(None)
+        elif _clock() - self.since_line >= LINE_PERIOD:
+            self.since_line = _clock()
+            self.reporter.write(f"{self.label}: the run is at {t:.1f} of {t_end:.1f} s")
 
     def close(self):
         if not self.closed:
             self.closed = True
+            if self.watch is not None:
+                from tcsim.simulate import WATCH
+                WATCH.reset(self.watch)
             self.reporter.closed(self)
 
     def __enter__(self):
@@ -134,6 +158,9 @@ class Reporter:
             bar = not tasks and self.shown is None and self._terminal()
             task = Task(self, label, total, unit, bar)
             if not task.closed:
+                if not tasks and not self.quiet:  # its runs say how far they got
+                    from tcsim.simulate import WATCH
+                    task.watch = WATCH.set(task.simulated)
                 tasks.append(task)
                 if bar:
                     self.shown = task
