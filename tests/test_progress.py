@@ -196,3 +196,16 @@ def test_a_simulation_tells_the_watch_its_simulated_time(monkeypatch):
     assert list(t) == sorted(t) and t[-1] <= r.summary["simulated_time"] + 1e-12
     end = (r.summary["s_end"] - r.summary["s_start"]) / 20.0   # the whole run's end time
     assert all(e == pytest.approx(end) for e in t_end) and end > 10 * t[-1]
+
+
+def test_the_time_left_counts_down_between_steps(clock, monkeypatch):
+    monkeypatch.setenv("COLUMNS", "100")
+    screen = FakeTerminal()
+    with Reporter(stream=screen).task("[s] band", 3, "simulations") as task:
+        clock.now = 30.0
+        task.step()                               # 30 s each: 1 min left
+        clock.now = 50.0
+        task.simulated(1.0, 2.0)                  # a redraw 20 s later
+    frames = screen.getvalue().split(CLEAR)
+    assert frames[2].endswith("1/3 simulations in 30 s, ~1 min 00 s left")
+    assert frames[3].endswith("1/3 simulations in 50 s, ~40 s left, run 1.0/2.0 s")

@@ -65,6 +65,7 @@ class Task:
         self.reporter, self.label, self.total, self.unit = reporter, label, int(total), unit
         self.bar = bar
         self.done = self.new = 0
+        self.finish = math.nan  # the expected end (on the clock of _clock)
         # since: the first of the new steps; since_line: the last line
         self.started = self.since = self.since_line = _clock()
         self.closed = False
@@ -77,10 +78,13 @@ class Task:
         ``new``: done by this run (not read from a journal or a run folder)."""
         self.done += count
         self.within, self.since_line = "", _clock()
+        now = _clock()
         if new:
             self.new += count
         elif self.new == 0:  # the journal's steps take no time: the rate starts after them
-            self.since = _clock()
+            self.since = now
+        if new and self.new:  # when the rest will be done at this run's rate so far
+            self.finish = now + (now - self.since) / self.new * (self.total - self.done)
         if self.bar:
             self.reporter.write(line)
         elif line is not None:
@@ -95,8 +99,8 @@ class Task:
             return f"{self.done}/{self.total} {self.unit}, reused"
         now = _clock()
         text = f"{self.done}/{self.total} {self.unit} in {duration(now - self.started)}"
-        if self.new and self.done < self.total:
-            text += f", ~{duration((now - self.since) / self.new * (self.total - self.done))} left"
+        if self.new and self.done < self.total:  # counting down between the steps
+            text += f", ~{duration(max(self.finish - now, 0.0))} left"
         return text
 
     def render(self, columns: int, fill="#", empty="-") -> str:
