@@ -258,7 +258,9 @@ def test_noise_command_near_a_smooth_criterion_finds_its_slope_and_little_noise(
     # the stand-in's criterion is smooth in the coefficients: a clear slope, noise far below it
     assert result["ok"] == 5 and abs(result["slope"]) > 0
     assert result["resolvable_step"] < 0.1 * 0.01  # a tenth of the step shows the slope
-    assert "smallest resolvable step" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "smallest resolvable step" in out and "noise: t = +0.02: ok" in out
+    assert "(5/5 evaluations in " in out
     assert main(["noise", str(path), "--direction", "A7"]) == 2  # degree 5: A5, A4 only
 
 

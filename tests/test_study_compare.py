@@ -22,6 +22,9 @@ def test_every_measure_and_the_tc_share(tmp_path, step, capsys, monkeypatch):
     before = set(tmp_path.rglob("*"))
     monkeypatch.chdir(tmp_path)
     assert main(args) == 0
+    lines = capsys.readouterr().out.splitlines()   # not a terminal: a line per run, counted
+    assert [line.split("  (")[1][:17] for line in lines if " curve: ok" in line] == [
+        "1/3 simulations i", "2/3 simulations i", "3/3 simulations i"]
     units_file = tmp_path / "table_units.csv"               # the table, its units, nothing else
     assert set(tmp_path.rglob("*")) - before == {out, units_file}
     units = dict(line.split(",") for line in units_file.read_text().splitlines()[1:])
