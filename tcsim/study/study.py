@@ -139,8 +139,9 @@ class Study:
         """Run the optimization: the initial curve's and the parabola's runs, the moving-penalty
         Powell search, the optimum's run. Nothing is written without ``out_dir``; with it, the
         result folder of tcsim.study.runner (a journal there is continued). ``progress``: True
-        prints each progress line, False keeps quiet, None sends them to the logger
-        ``tcsim.study``, a function is given each line. ``workers``
+        prints each progress line (with a progress bar on a terminal), False keeps quiet, None
+        sends them to the logger ``tcsim.study``, a function is given each line
+        (tcsim.study.progress). ``workers``
         processes run the cases of one evaluation side by side (a study without cases asks
         for one simulation at a time)."""
         _check_run_arguments("Study.run", out_dir, workers, progress)
