@@ -9,7 +9,7 @@ import json
 
 import pytest
 
-from tcsim import jit
+from tcsim import geometry, jit
 from tcsim.study import load_study
 
 FINGERPRINT = "82c118b3d8ab9b65"  # Route 1 as studies/route01.yaml resolves
@@ -48,6 +48,7 @@ def test_route01_journal_is_unchanged(tmp_path, fake, overrides, expected):
     journal = [json.loads(line) for line in (tmp_path / "evaluations.jsonl").open()]
     assert [(r["i"], r["QF"]) for r in journal] == expected["journal"]
     assert {r["status"] for r in journal} == {"ok"}
-    assert result.best["coefficients"] == expected["best"]
+    # the same values; their keys are the paper's names since issue 24 ("5" -> "A5")
+    assert result.best["coefficients"] == geometry.coefficient_names(expected["best"])
     assert result.QF_parabola == expected["QF_parabola"]
     assert result.best.get("QF_cases") == expected.get("QF_cases")

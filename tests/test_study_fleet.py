@@ -11,6 +11,7 @@ import textwrap
 import pytest
 from fakes import REPO, FakeSimulation, run_study, study_file, use_simulator
 
+from tcsim.csvfile import read_units
 from tcsim.study.cli import main
 from tcsim.study.evaluator import Evaluator
 from tcsim.study.schema import StudyError, load_study
@@ -53,7 +54,8 @@ def records(path):
 def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp_path,
                                                                             monkeypatch):
     use_simulator(monkeypatch, SafetyFake())
-    best = run_study(load_study(fleet_study(tmp_path)), progress=lambda line: None)
+    lines = []
+    best = run_study(load_study(fleet_study(tmp_path)), progress=lines.append)
     out = tmp_path / "out"
     journal = [r for r in records(out / "evaluations.jsonl") if r["status"] == "ok"]
     assert journal
@@ -78,6 +80,13 @@ def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp
     assert float(freight[-1]["safety_ratio"]) == pytest.approx((0.5 + 80 / 360) / 0.8)
     for vehicle in ("passenger_coach", "freight_2axle"):
         assert (out / "figures" / f"criterion_speed_{vehicle}.png").exists()
+    # band_units.csv: the coach's criterion (QF1) is the criterion column's; the band's runs
+    # are one counted task (3 curves x 2 vehicles x 3 speeds; the cases' runs reused)
+    units = read_units(out / "band.csv")
+    assert units["criterion"] == "m/s^3" and units["sumY_max_kN"] == "kN"
+    assert units["speed_kmh"] == "km/h" and list(units) == list(rows[0])
+    band = [line for line in lines if "/18 simulations" in line]
+    assert band and all(line.startswith("[fleet] ") for line in band)
 
 
 def test_studies_without_fleet_keys_keep_their_fingerprints(tmp_path):

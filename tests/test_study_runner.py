@@ -34,8 +34,8 @@ def test_run_writes_every_result_and_a_rerun_simulates_nothing(tmp_path, fake):
     assert set(saved["versions"]) >= {"tcsim", "exudyn", "numpy", "scipy", "python"}
     assert saved["formula"].startswith("y = 1/1200 * (")
     # the coefficients meet IDZ=1, and the optimum is not worse than the Bloss start
-    assert 20 * saved["coefficients"]["5"] + 12 * saved["coefficients"]["4"] \
-        + 6 * saved["coefficients"]["3"] == pytest.approx(1.0)
+    assert 20 * saved["coefficients"]["A5"] + 12 * saved["coefficients"]["A4"] \
+        + 6 * saved["coefficients"]["A3"] == pytest.approx(1.0)
     journal = [json.loads(line) for line in (out / "evaluations.jsonl").read_text().splitlines()]
     assert journal[0]["QF"] == pytest.approx(saved["QF_initial"])  # evaluation 1: initial curve
     assert saved["QF"] <= saved["QF_initial"] and saved["QF"] == best["QF"]
@@ -56,7 +56,9 @@ def test_progress_line_per_evaluation(tmp_path, fake):
     run_study(load_study(study_file(tmp_path, i_lim=3)), progress=lines.append)
     evals = [line for line in lines if " eval " in line]
     assert len(evals) >= 3
-    assert "sim   1/3" in evals[0] and "QF1" in evals[0] and "best" in evals[0] and "left ~" in evals[0]
+    # the start is the initial curve's run, reused; the time left comes with the new ones
+    assert "QF1" in evals[0] and "best" in evals[0] and evals[0].endswith("(1/3 simulations, reused)")
+    assert any(" left)" in line and "/3 simulations in " in line for line in evals[1:])
 
 
 @pytest.mark.slow  # starts other processes
@@ -74,6 +76,8 @@ def test_multi_route_study_writes_table2_report(tmp_path, fake):
     assert main(["run", str(path), "--workers", workers]) == 0
     rows = list(csv.DictReader(open(tmp_path / "multi" / "report.csv")))
     assert [(r["route"], r["criterion"]) for r in rows] == [("a", "QF1"), ("b", "QF2")]
+    units = dict(line.split(",") for line in open(tmp_path / "multi" / "report_units.csv").read().splitlines())
+    assert units["QF_optimum"] == "m/s^3" and units["H_mm"] == "mm" and units["ratio"] == "-"
     for r in rows:
         assert float(r["QF_optimum"]) <= float(r["QF_initial"])
         assert r["coefficients"].startswith("A5=") and float(r["l0"]) == 30.0

@@ -51,3 +51,9 @@ def test_compare_speeds_are_shown_as_given(tmp_path, fake):
     rows = compare([study], ["initial"], speeds=[87.33, 3.66], progress=False)
     assert [r["speed_kmh"] for r in rows] == [87.33, 3.66]
     assert units.kmh(units.ms(3.66)) != 3.66  # what a round trip would have shown
+
+
+def test_a_column_of_several_criteria_names_each_unit():
+    from tcsim.study.criteria import criterion_unit
+    assert criterion_unit(["QF1", "QF2", "QF1"]) == "m/s^3"
+    assert criterion_unit(["QF1", "PCT_standing"]) == "PCT_standing %; QF1 m/s^3"

@@ -10,7 +10,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from tcsim import comfort
-from tcsim.objectives import COMFORT_FILTERED, criterion_value
+from tcsim.objectives import COMFORT_FILTERED, CRITERION_UNITS, criterion_value
 from tcsim.study.cases import Case
 
 # a row of a curve at a speed: the study's criterion, the paper's QF1 and QF2, the
@@ -19,6 +19,25 @@ from tcsim.study.cases import Case
 SPEED_COLUMNS = ("study", "curve", "speed_kmh", "l0", "status", "criterion", "QF1", "QF2",
                  "QF1_filtered", "QF2_filtered", "PCT_standing", "PCT_seated", "PCT_lateral",
                  "PCT_roll", "reason")
+_SPEED_UNITS = {"study": "", "curve": "", "speed_kmh": "km/h", "l0": "m", "status": "",
+                "QF1": "m/s^3", "QF2": "m/s^3", "QF1_filtered": "m/s^3", "QF2_filtered": "m/s^3",
+                "PCT_standing": "%", "PCT_seated": "%", "PCT_lateral": "%", "PCT_roll": "%",
+                "reason": ""}
+
+
+def criterion_unit(criteria) -> str:
+    """The unit of a column holding the value of each row's criterion (one of ``criteria``):
+    theirs if they share one, else each criterion's ("QF1 m/s^3; PCT_standing %")."""
+    criteria = sorted(set(criteria))
+    units = {CRITERION_UNITS.get(c, "?") for c in criteria}
+    if len(units) == 1:
+        return units.pop()
+    return "; ".join(f"{c} {CRITERION_UNITS.get(c, '?')}" for c in criteria)
+
+
+def speed_units(studies) -> dict:
+    """{column: unit} of SPEED_COLUMNS for the rows of ``studies`` (band.csv, compare --speed)."""
+    return dict(_SPEED_UNITS, criterion=criterion_unit(s.criterion for s in studies))
 
 
 def criteria_row(study, ts: dict, route) -> dict:
@@ -57,19 +76,21 @@ def speed_rows(run, curves: dict, speeds, root: Path | None, known=None) -> list
     (None: in memory), or read from there, or from the folder ``known[(label, speed
     [m/s])]``, when they were run before."""
     study, rows, known = run.study, [], known or {}
-    for label, curve in curves.items():
-        cases = {shown: Case(f"v{shown:g}", v, study.vehicle_path, study.track_path)
-                 for shown, v in speeds.items()}
-        folders = {c.name: known.get((label, c.speed),
-                                     Path(root) / label / c.name if root is not None else None)
-                   for c in cases.values()}
-        runs = run.run_curve(label, curve, list(cases.values()), folders, solution=False)
-        route = study.route(curve, run.s0)
-        for shown, case in cases.items():
-            info, ts = runs[case.name]
-            row = {"study": study.name, "curve": label, "speed_kmh": shown,
-                   "l0": curve.l0, "status": info["status"], "reason": info["reason"]}
-            if info["status"] == "ok" and ts is not None:
-                row.update(criteria_row(study, ts, route))  # its reason: criteria it lacks
-            rows.append(row)
+    with run.progress.task(f"[{study.name}] {len(curves)} curves x {len(speeds)} speeds",
+                           len(curves) * len(speeds), "simulations"):
+        for label, curve in curves.items():
+            cases = {shown: Case(f"v{shown:g}", v, study.vehicle_path, study.track_path)
+                     for shown, v in speeds.items()}
+            folders = {c.name: known.get((label, c.speed),
+                                         Path(root) / label / c.name if root is not None else None)
+                       for c in cases.values()}
+            runs = run.run_curve(label, curve, list(cases.values()), folders, solution=False)
+            route = study.route(curve, run.s0)
+            for shown, case in cases.items():
+                info, ts = runs[case.name]
+                row = {"study": study.name, "curve": label, "speed_kmh": shown,
+                       "l0": curve.l0, "status": info["status"], "reason": info["reason"]}
+                if info["status"] == "ok" and ts is not None:
+                    row.update(criteria_row(study, ts, route))  # its reason: criteria it lacks
+                rows.append(row)
     return rows

@@ -34,7 +34,7 @@ from tcsim.study.folder import (
 )
 from tcsim.study.lock import folder_lock
 from tcsim.study.processes import check_stop, close_pool, worker_pool
-from tcsim.study.progress import fmt, of_case, progress_function
+from tcsim.study.progress import fmt, of_case, reporter
 
 SOLUTION_SETTING = "write_solution"  # SimulationSettings field asking for the Exudyn solution file
 
@@ -82,7 +82,7 @@ class Evaluator:
     def __init__(self, study, workers: int = 1, scheduler: str | None = None, simulator=None,
                  progress=None):
         self.study = study
-        self.progress = progress_function(progress)
+        self.progress = reporter(progress)
         self.vehicle, self.track = load_models(study)  # before a pool or a cluster is opened
         self.s0 = float(getattr(self.vehicle, "contact_distance", 1.5))
         self.fingerprint = study.fingerprint()
@@ -220,6 +220,7 @@ class Evaluator:
                      if reuse else None)
             if found is not None:
                 out[case.name] = found
+                self.progress.step(new=False)
         todo = [c for c in cases if c.name not in out]
         written = {c.name: folders[c.name] for c in todo if folders[c.name] is not None}
         for case, (qf, status, reason), result, route, wall in self.simulate_cases(
@@ -231,8 +232,8 @@ class Evaluator:
                 info.update(self.model_paths(written[case.name], case))
                 write_run(written[case.name], info)
             out[case.name] = (info, result.timeseries or None)
-            self.progress(f"[{self.study.name}] {label} curve{of_case(case)}: {status}, "
-                          f"{self.study.criterion} = {fmt(qf)}, {wall:.1f} s")
+            self.progress.step(f"[{self.study.name}] {label} curve{of_case(case)}: {status}, "
+                               f"{self.study.criterion} = {fmt(qf)}, {wall:.1f} s")
         return out
 
     def reference_run(self, label: str, curve, folder=None, reuse: bool = True) -> dict:

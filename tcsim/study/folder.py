@@ -25,8 +25,9 @@ into it, by relative paths), so it can be moved. It holds::
     .lock                the folder's lock: one study at a time (tcsim.study.lock)
 
 A multi-route study's folder holds one such folder per route and report.md, report.csv (and
-design.md, design.csv of a design study) beside them. Every file but the journals is written
-atomically (tcsim.atomic). Nothing else in tcsim spells these names (a test checks it).
+design.md, design.csv of a design study) beside them. Every CSV table has its units beside
+it, <name>_units.csv (tcsim.csvfile). Every file but the journals is written atomically
+(tcsim.atomic). Nothing else in tcsim spells these names (a test checks it).
 """
 
 from __future__ import annotations
@@ -221,7 +222,7 @@ def reused_run(folder: Path, curve, speed: float, fingerprint: str):
         return None
     info = read_if_complete(folder / RUN)
     if (info.get("study") != fingerprint
-            or any(info.get(k) != v for k, v in geometry.curve_record(curve).items())
+            or not geometry.holds_curve(info, curve)
             or info.get("l0") != curve.l0 or info.get("speed") != speed):
         return None
     ts_path = folder / timeseries.FILENAME
@@ -242,8 +243,9 @@ def check_folder(out: Path):
 # -- run.json and best.json ----------------------------------------------------------------------
 
 def coefficients_json(curve) -> dict:
-    """{"j": A_j} of a curve, as stored in run.json and best.json."""
-    return {str(j): float(a) for j, a in curve.coefficients.items()}
+    """{"A5": A_5, ...} of a curve, as stored in run.json, best.json and the journal
+    (tcsim.geometry.coefficient_names)."""
+    return geometry.coefficient_names(curve.coefficients)
 
 
 def curve_of(run: dict):

@@ -5,7 +5,8 @@ single- and multi-route studies, which also runs the band check of a multi-case 
 It simulates through tcsim.study.evaluator.Evaluator and writes through
 tcsim.study.folder.ResultFolder (the layout of a result folder is described there). Reference
 runs and the journal are reused: rerunning a finished study simulates nothing. Progress lines
-go to the function given, else to the logger ``tcsim.study`` (level INFO).
+and counted tasks (the optimization's simulations: a bar on a terminal) go through
+tcsim.study.progress.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ from tcsim.study.folder import RUNS, ResultFolder, best_record, best_units, coef
 from tcsim.study.journal import CASES, Journal
 from tcsim.study.lock import folder_lock
 from tcsim.study.processes import close_pool, worker_pool
-from tcsim.study.progress import duration, fmt, progress_function, short
+from tcsim.study.progress import fmt, reporter, short
 
 
 @dataclass
@@ -37,8 +38,9 @@ class StudyResult:
     """The outcome of one optimization (Study.run).
 
     QF, QF_initial, QF_parabola: the criterion of the optimum, of the initial curve and of the
-    3rd-degree parabola [m/s^3 for QF1 and QF2, m/s^2 for ACC]; coefficients: {j: A_j} of the
-    optimum; curve: its TransitionCurve; evaluations: the journal's records (one per
+    3rd-degree parabola [m/s^3 for QF1 and QF2, m/s^2 for ACC]; coefficients: {"A5": A_5, ...}
+    of the optimum (the keys of best.json and the journal; curve.coefficients holds them by
+    power j); curve: its TransitionCurve; evaluations: the journal's records (one per
     evaluation); best: the content of best.json; runs: {label: (run.json content, time
     series)} of the reference runs; out_dir: the result folder, or None.
     """
@@ -105,13 +107,11 @@ class Optimization:
         self.study = study
         self.evaluator = evaluator
         self.folder = folder
-        self.progress = progress_function(progress)
+        self.progress = reporter(progress)
         self.i_lim = int(i_lim) if i_lim is not None else study.optimizer.i_lim
         self.x0 = geometry.free_parameters(study.start, study.idz)
         self.case_journal = None
         self.case_records = {}  # (key of x, case name) -> record of cases.jsonl
-        self.wall_times = []    # wall times of this run's simulations [s]
-        self.simulated_records = 0  # simulated evaluations so far, the journal's included
         self.page_written = float("-inf")  # when report.html was last written (perf_counter)
         self.started = time.perf_counter()
 
@@ -174,21 +174,14 @@ class Optimization:
     def report_progress(self, rec, state):
         if state["source"] == "repeat":
             return
-        i_lim, best = state["i_lim"], state["best"]
+        best = state["best"]
         from_journal = state["source"] == "journal"
-        if rec.get("simulated"):
-            self.simulated_records += 1
-            if not from_journal:  # the time left is judged by this run's simulations only
-                self.wall_times.append(rec["wall_time"])
-        done, walls = self.simulated_records, self.wall_times
-        left = np.mean(walls) * max(i_lim - done, 0) if walls else float("nan")
-        self.progress(
-            f"[{self.study.name}] eval {rec['i']:4d}  sim {done:3d}/{i_lim}  "
+        self.progress.step(  # the time left: judged by this run's simulations only
+            f"[{self.study.name}] eval {rec['i']:4d}  "
             f"{self.study.criterion} {fmt(rec['QF'])}  penalty {rec['penalty']:.4g}  "
             f"best {fmt(best['QF'] if best else None)}  "
-            + ("(journal) " if from_journal else f"left ~{duration(left)}  ")
-            + rec["status"] + (f": {rec['reason']}" if rec["reason"] else "")
-        )
+            + rec["status"] + (f": {rec['reason']}" if rec["reason"] else ""),
+            new=not from_journal and "reused" not in rec, count=int(bool(rec.get("simulated"))))
         if self.folder is not None and not from_journal and \
                 time.perf_counter() - self.page_written > page.RELOAD_S:
             page.write_study_page(self.folder.root)   # a browser can watch the study run
@@ -235,12 +228,13 @@ class Optimization:
         self.initial = self.reference_run("initial", study.initial)
         parabola = self.reference_run("parabola", study.parabola())
         opt = study.optimizer
-        result = minimize_with_penalty(
-            self.evaluate, self.x0, constraints=self.constraints, describe=self.describe,
-            settings=study.optimizer.penalty, i_lim=self.i_lim, powell=opt.powell.to_dict(),
-            journal=journal, progress=self.report_progress,
-            first_direction=self.first_direction(opt.first_direction),
-        )
+        with self.progress.task(f"[{study.name}] optimization", self.i_lim, "simulations"):
+            result = minimize_with_penalty(
+                self.evaluate, self.x0, constraints=self.constraints, describe=self.describe,
+                settings=study.optimizer.penalty, i_lim=self.i_lim, powell=opt.powell.to_dict(),
+                journal=journal, progress=self.report_progress,
+                first_direction=self.first_direction(opt.first_direction),
+            )
         records = (journal.records() if journal is not None
                    else sorted({r["i"]: r for r in result.history}.values(), key=lambda r: r["i"]))
         wall = time.perf_counter() - self.started
@@ -278,7 +272,7 @@ class Optimization:
                 f"(initial {fmt(self.initial['QF'])}, parabola {fmt(parabola['QF'])}), "
                 f"{result.n_simulations} simulations ({result.n_new_simulations} new), "
                 f"{result.stop_reason}" + where)
-        coefficients = dict(best_curve.coefficients) if best_curve is not None else {}
+        coefficients = coefficients_json(best_curve) if best_curve is not None else {}
         return StudyResult(study, result.value, self.initial["QF"], parabola["QF"],
                            coefficients, best_curve, records, best, runs,
                            self.folder.root if self.folder is not None else None,
@@ -301,8 +295,9 @@ def run(study, out_dir=None, workers: int = 1, scheduler: str | None = None, pro
     workers: processes that run the cases of one evaluation side by side (a multi-route
     study: its routes); scheduler: a Dask scheduler's address, or ``local`` (a LocalCluster
     of ``workers`` processes), for the simulations (default: a multi-route study's own
-    setting; tcsim.study.cluster); progress: True prints each progress line, False keeps
-    quiet, None sends them to the logger ``tcsim.study``, a function is given each line;
+    setting; tcsim.study.cluster); progress: True prints each progress line (with a progress
+    bar on a terminal), False keeps quiet, None sends them to the logger ``tcsim.study``, a
+    function is given each line (tcsim.study.progress);
     max_evals: at most this many evaluations (default: the study's optimizer.i_lim)."""
     function = "tcsim.run"
     if not hasattr(study, "studies") and not hasattr(study, "fingerprint"):
@@ -329,6 +324,7 @@ def run_route(study, out_dir=None, progress=None, max_evals=None, workers: int =
         folder.check(study.fingerprint())  # before anything is written (or connected)
     # one case asks for one simulation at a time: worker processes would only wait
     workers = workers if len(study.cases) > 1 else 1
+    progress = reporter(progress)  # one for the evaluator and the optimization: one bar
     with Evaluator(study, workers, scheduler, simulator, progress) as ev:
         ev.check_runs()
         return Optimization(study, ev, folder, progress, max_evals).run()
@@ -341,7 +337,7 @@ def _route_in_process(study, max_evals, out_dir):
 def _run_routes(multi, out_dir, workers, scheduler, progress, max_evals) -> list:
     """Every route of a multi-route study (see :func:`run`)."""
     results = {}
-    progress = progress_function(progress)
+    progress = reporter(progress)
     out = ResultFolder(out_dir if out_dir is not None else multi.output)
     folders = {s.name: out.route(s.name).root for s in multi.studies}
     for study in multi.studies:  # every route's folder before the first route runs
