@@ -273,7 +273,10 @@ def test_report_of_design_studies_writes_design_csv_from_their_bands(tmp_path, f
     assert row["study"] == "cases" and row["aggregate"] == "relative max"
     assert row["cases"] == "v80=80km/h;v95=95km/hx3" and row["QF_initial"] == "1.0"
     units = dict(line.split(",") for line in (folder / "design_units.csv").read_text().splitlines())
-    assert units["QF_optimum"] == "m/s^3" and units["noise_relative"] == "-"
+    # a relative objective's values are ratios (the initial curve's is 1); its cases' are not
+    assert units["QF_optimum"] == "-" and units["noise_relative"] == "-"
+    best = json.loads((folder / "cases" / "best.json").read_text())
+    assert best["units"]["QF"] == "-" and best["units"]["QF_cases"] == "m/s^3"
     band = [line.split(",") for line in (folder / "cases" / "band.csv").read_text().splitlines()[1:]]
     value = {(r[1], float(r[2])): float(r[5]) for r in band}
     worst = max(value[("best", v)] / value[("initial", v)] for v in (80.0, 87.5, 95.0))

@@ -57,3 +57,5 @@ def test_a_column_of_several_criteria_names_each_unit():
     from tcsim.study.criteria import criterion_unit
     assert criterion_unit(["QF1", "QF2", "QF1"]) == "m/s^3"
     assert criterion_unit(["QF1", "PCT_standing"]) == "PCT_standing %; QF1 m/s^3"
+    assert criterion_unit(["relative QF1"]) == "-"   # a relative objective's: a ratio
+    assert criterion_unit(["relative QF1", "QF2"]) == "QF2 m/s^3; relative QF1 -"

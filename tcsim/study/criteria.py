@@ -26,13 +26,22 @@ _SPEED_UNITS = {"study": "", "curve": "", "speed_kmh": "km/h", "l0": "m", "statu
 
 
 def criterion_unit(criteria) -> str:
-    """The unit of a column holding the value of each row's criterion (one of ``criteria``):
-    theirs if they share one, else each criterion's ("QF1 m/s^3; PCT_standing %")."""
+    """The unit of a column holding the value of each row's criterion (one of ``criteria``;
+    "relative QF1": a relative objective's, a ratio): theirs if they share one, else each
+    criterion's ("QF1 m/s^3; PCT_standing %")."""
+    def unit(name):
+        return "-" if name.startswith("relative ") else CRITERION_UNITS.get(name, "?")
     criteria = sorted(set(criteria))
-    units = {CRITERION_UNITS.get(c, "?") for c in criteria}
+    units = {unit(c) for c in criteria}
     if len(units) == 1:
         return units.pop()
-    return "; ".join(f"{c} {CRITERION_UNITS.get(c, '?')}" for c in criteria)
+    return "; ".join(f"{c} {unit(c)}" for c in criteria)
+
+
+def value_name(best: dict) -> str:
+    """What best.json's QF values are: its criterion, or "relative <criterion>" for a
+    relative objective's aggregate (each case divided by the initial curve's: a ratio)."""
+    return ("relative " if best.get("relative") else "") + str(best.get("criterion"))
 
 
 def speed_units(studies) -> dict:

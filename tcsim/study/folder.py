@@ -355,10 +355,14 @@ _BEST_COUNTS = ("degree", "idz", "ratio_initial", "ratio_parabola", "journal_rec
 
 
 def best_units(best: dict) -> dict:
-    """{key: unit} of best.json's numbers (``-`` for a ratio or a count)."""
+    """{key: unit} of best.json's numbers (``-`` for a ratio or a count; a relative
+    objective's aggregates are ratios, its cases' values are not)."""
     unit = CRITERION_UNITS.get(best.get("criterion"), "?")
     units = {k: u for k, u in _BEST_UNITS.items() if k in best}
     units.update({k: unit for k in _BEST_CRITERION if k in best})
+    if best.get("relative"):
+        units.update({k: "-" for k in _BEST_CRITERION
+                      if k in best and not k.startswith("QF_cases")})
     units.update({k: "-" for k in _BEST_COUNTS if k in best})
     return units
 

@@ -8,7 +8,7 @@ from tcsim.atomic import ResultFileError, write_atomic
 from tcsim.csvfile import read_csv, write_csv
 from tcsim.geometry import FAMILIES, coefficient_names
 from tcsim.optimize import STATUS_GEOMETRY
-from tcsim.study.criteria import criterion_unit
+from tcsim.study.criteria import criterion_unit, value_name
 from tcsim.study.folder import BEST, ResultFolder, curve_of, read_json
 from tcsim.study.journal import EVALUATIONS, JournalError, read_records
 from tcsim.study.plots import folder_figures, save, study_figures
@@ -26,8 +26,8 @@ _UNITS = dict({c: "-" for c in ("degree", "ratio", "ratio_parabola", "evaluation
 _CRITERION_VALUES = ("QF_initial", "QF_optimum", "QF_parabola", "noise")
 
 
-def _units(rows: list, columns) -> dict:
-    unit = criterion_unit(r["criterion"] for r in rows)
+def _units(bests: list, columns) -> dict:
+    unit = criterion_unit(value_name(b) for b in bests)
     return {c: unit if c in _CRITERION_VALUES else _UNITS.get(c, "") for c in columns}
 
 
@@ -78,7 +78,7 @@ def write_report(folder, bests: list, rows=None) -> tuple[Path, Path]:
     folder.mkdir(parents=True, exist_ok=True)
     rows = rows or [_row(b, folder) for b in bests]
     csv_path, md_path = ResultFolder(folder).report_csv, ResultFolder(folder).report_md
-    write_csv(rows, csv_path, COLUMNS, _units(rows, COLUMNS))
+    write_csv(rows, csv_path, COLUMNS, _units(bests, COLUMNS))
     heads = ("route", "criterion", "degree", "R [m]", "H [mm]", "a_lim [m/s^2]", "l0 [m]",
              "v [km/h]", "QF initial", "QF optimum", "optimum / initial", "QF parabola",
              "optimum / parabola", "simulations", "optimum at evaluation", "penalty peaks",
@@ -144,7 +144,7 @@ def write_design(folder, bests: list, rows=None) -> tuple[Path, Path]:
     folder = Path(folder)
     rows = rows or [_design_row(b, folder) for b in bests]
     csv_path, md_path = ResultFolder(folder).design_csv, ResultFolder(folder).design_md
-    write_csv(rows, csv_path, DESIGN_COLUMNS, _units(rows, DESIGN_COLUMNS))
+    write_csv(rows, csv_path, DESIGN_COLUMNS, _units(bests, DESIGN_COLUMNS))
     lines = ["# Design studies", "", "Aggregates of each curve over the study's cases; the band "
              "columns compare the optimum with the initial curve, the parabola and the families "
              "(band_curves) at the cases' "
