@@ -120,11 +120,11 @@ def cmd_run(args) -> int:
 
 def _result_line(best: dict, folder) -> str:
     """The one line a study's run prints (also with -q)."""
-    from tcsim.objectives import CRITERION_UNITS
+    from tcsim.study.folder import best_units
     if not best.get("admissible", True):
         return f"{best['name']}: {best['message']}; {folder}"
     return (f"{best['name']}: {best['criterion']} {best['QF']:.6g} "
-            f"{CRITERION_UNITS.get(best['criterion'], '')} (initial {best['QF_initial']:.6g}, parabola "
+            f"{best_units(best)['QF']} (initial {best['QF_initial']:.6g}, parabola "
             f"{best['QF_parabola']:.6g}), {best['evaluations']} simulations, "
             f"{best['stop_reason']}; {folder}")
 

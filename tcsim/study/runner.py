@@ -20,7 +20,6 @@ import numpy as np
 
 from tcsim import geometry, jit
 from tcsim.config import ArgumentError
-from tcsim.objectives import CRITERION_UNITS
 from tcsim.optimize import geometry_violations, key_of, minimize_with_penalty
 from tcsim.study import cluster, evaluator, fleet, page, plots, report
 from tcsim.study.band import band_check
@@ -85,7 +84,7 @@ class StudyResult:
         return evaluations_frame(self.evaluations, self.best.get("criterion", "QF"))
 
     def __repr__(self):
-        unit = CRITERION_UNITS.get(self.best.get("criterion"), "")
+        unit = best_units(self.best).get("QF", "")  # a relative objective's: a ratio
         return (f"StudyResult({self.best.get('name')!r}, {self.best.get('criterion')}: "
                 f"fun={short(self.fun)} {unit} (initial {short(self.QF_initial)}, parabola "
                 f"{short(self.QF_parabola)}), success={self.success}, message={self.message!r}, "
