@@ -5,6 +5,7 @@ gives its own value): aggregation, the case journal and its resume, workers, bad
 import csv
 import json
 import multiprocessing
+import re
 import textwrap
 
 import numpy as np
@@ -277,6 +278,8 @@ def test_report_of_design_studies_writes_design_csv_from_their_bands(tmp_path, f
     assert units["QF_optimum"] == "-" and units["noise_relative"] == "-"
     best = json.loads((folder / "cases" / "best.json").read_text())
     assert best["units"]["QF"] == "-" and best["units"]["QF_cases"] == "m/s^3"
+    page = (folder / "cases" / "report.html").read_text()
+    assert re.search(r"done: QF1 \S+ -, ", page) and "<th>optimum [m/s^3]</th>" in page
     band = [line.split(",") for line in (folder / "cases" / "band.csv").read_text().splitlines()[1:]]
     value = {(r[1], float(r[2])): float(r[5]) for r in band}
     worst = max(value[("best", v)] / value[("initial", v)] for v in (80.0, 87.5, 95.0))

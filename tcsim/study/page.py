@@ -19,7 +19,7 @@ from pathlib import Path
 
 from tcsim.atomic import write_atomic
 from tcsim.objectives import CRITERION_UNITS as QF_UNITS
-from tcsim.study.folder import PAGE, ResultFolder, read_json
+from tcsim.study.folder import PAGE, ResultFolder, best_units, read_json
 from tcsim.study.journal import read_records
 
 RELOAD_S = 30
@@ -97,7 +97,9 @@ def study_page(folder) -> str:
     records = read_records(result.journal)
     name = best.get("name") if best else folder.name
     criterion = (best or {}).get("criterion") or _resolved_criterion(folder)
-    unit = QF_UNITS.get(criterion, "?")
+    case_unit = QF_UNITS.get(criterion, "?")  # a case's own value
+    # the aggregate's (a relative objective's is a ratio: best.json's units)
+    unit = best_units(best).get("QF", case_unit) if best else case_unit
     running = best is None
     body = [f"<h1>tcsim study {html.escape(str(name))}</h1>"]
     if running:
@@ -117,7 +119,7 @@ def study_page(folder) -> str:
         if best.get("formula"):
             body.append(f"<p>optimum: <code>{html.escape(best['formula'])}</code></p>")
         if best.get("cases"):
-            body += ["<h2>Cases</h2>", _cases_table(best, unit)]
+            body += ["<h2>Cases</h2>", _cases_table(best, case_unit)]
     figures = sorted(result.figures.glob("*.png")) if result.figures.is_dir() else []
     if figures and not running:
         body.append("<h2>Figures</h2>")
@@ -156,7 +158,7 @@ def index_page(folder, bests: list) -> str:
     """The page of a multi-route folder: a row per route, linked to the route's page."""
     rows = []
     for b in bests:
-        unit = QF_UNITS.get(b.get("criterion"), "?")
+        unit = best_units(b).get("QF", "?")
         link = f'<a href="{html.escape(b["name"])}/{PAGE}">{html.escape(b["name"])}</a>'
         rows.append("<tr>" + f'<td class="t">{link}</td>' + "".join(
             f"<td>{_cell(v)}</td>" for v in (
