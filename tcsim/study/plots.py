@@ -23,7 +23,7 @@ from tcsim.csvfile import read_csv
 from tcsim.geometry import FAMILIES
 from tcsim.objectives import CRITERION_UNITS as QF_UNITS
 from tcsim.objectives import ObjectiveSettings, qf_along_route
-from tcsim.study.folder import ResultFolder, curve_of, read_json
+from tcsim.study.folder import ResultFolder, best_units, curve_of, read_json
 from tcsim.study.journal import EVALUATIONS, read_records
 from tcsim.units import kmh
 
@@ -212,8 +212,10 @@ def _qf_evaluations_figure(runs, records, best):
         ax.semilogy([best["best_evaluation"]], [best["QF"]], "o", mfc="none", color="k", ms=9,
                     label=f"optimum {best['QF']:.5g} (evaluation {best['best_evaluation']})")
     criterion = _criterion(runs, best)
+    # the evaluations' unit (a relative objective's: a ratio, best.json's units)
+    unit = best_units(best)["QF"] if best is not None else QF_UNITS.get(criterion, "?")
     ax.set_xlabel("evaluation")
-    ax.set_ylabel(f"{criterion} (penalized) [{QF_UNITS.get(criterion, '?')}]")
+    ax.set_ylabel(f"{criterion} (penalized) [{unit}]")
     ax.grid(alpha=0.3, which="both")
     ax.legend()
     return fig
