@@ -18,9 +18,9 @@ import sys
 from pathlib import Path
 
 from tcsim import timeseries
+from tcsim.csvfile import write_csv
 from tcsim.model.parameters import load_vehicle
 from tcsim.safety import safety_indicators
-from tcsim.study.results import write_csv
 
 CURVES = (("initial", "initial"), ("parabola", "parabola"), ("best", "optimum"))
 FIELDS = ("route", "curve", "R_m", "speed_kmh", "status", "YQ_max", "YQ_limit", "YQ_wheel",

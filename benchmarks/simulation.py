@@ -47,6 +47,7 @@ from tcsim.model.assembly import contact_tables, track_coordinates
 from tcsim.model.parameters import builtin, load_track, load_vehicle
 from tcsim.stability import Linearization, dopri5_step_limit
 from tcsim.simulate import SimulationSettings, simulate
+from tcsim.units import ms
 
 
 DEFAULTS = SimulationSettings()
@@ -163,7 +164,7 @@ def floor(system):
                              for _ in range(3))
 
 
-def step_limit(track_name, speed=87.33 / 3.6, shown=3):
+def step_limit(track_name, speed=ms(87.33), shown=3):
     """The tangent's (tcsim.stability.Linearization, on the straight) eigenvalues that hold
     DOPRI5's step, and that limit."""
     lin = Linearization(load_vehicle(builtin("vehicle", "freight_2axle")),
@@ -199,12 +200,12 @@ def track_speed(args, track_name):
     vehicle = load_vehicle(builtin("vehicle", "freight_2axle"))
     track = builtin("track", track_name)
     simulation._Monitor, monitor = _Recorder, simulation._Monitor
-    simulate(route, vehicle, track, 87.33 / 3.6,
+    simulate(route, vehicle, track, ms(87.33),
              settings=dict(settings, end_s=route.tc_start))   # warm-up: compile, tables
     rows = []
     for k in range(args.runs):
         start = time.perf_counter()
-        r = simulate(route, vehicle, track, 87.33 / 3.6, settings=settings)
+        r = simulate(route, vehicle, track, ms(87.33), settings=settings)
         wall = time.perf_counter() - start
         s = r.summary
         t_gap, t_creep, t_full, differing, n_states, t_eval = kernel_breakdown(vehicle)
@@ -249,7 +250,7 @@ def track_speed(args, track_name):
     print(f"  QF1, QF2                       {rows[0]['QF1']}, {rows[0]['QF2']} m/s^3")
     # the exact path: the primary suspension from Exudyn's own connectors
     start = time.perf_counter()
-    exact = simulate(route, vehicle, track, 87.33 / 3.6,
+    exact = simulate(route, vehicle, track, ms(87.33),
                      settings=dict(settings, compiled_suspension=False)).summary
     if exact["QF1"] is None or rows[0]["QF1"] is None:
         print(f"  with Exudyn's suspension connectors (the exact path): {exact['status']}, "
@@ -272,11 +273,11 @@ def vehicle_ratio(args):
     names = ("freight_2axle", args.vehicle)
     for track in args.track:                            # warm-up: compile, tables
         for name in names:
-            simulate(route, builtin("vehicle", name), builtin("track", track), 87.33 / 3.6,
+            simulate(route, builtin("vehicle", name), builtin("track", track), ms(87.33),
                      settings=dict(settings, end_s=route.tc_start))
 
     def cost(name, track, speed_kmh):
-        r = simulate(route, builtin("vehicle", name), builtin("track", track), speed_kmh / 3.6,
+        r = simulate(route, builtin("vehicle", name), builtin("track", track), ms(speed_kmh),
                      settings=dict(settings, **TRACK_SETTINGS.get(track, {})))
         s = r.summary
         print(f"  {track:22s} {name:16s} {speed_kmh:6.2f} km/h: {r.status}, wall "
@@ -335,7 +336,7 @@ def convergence(args):
     ref = None
     for label, settings in cases:
         r = simulate(route, builtin("vehicle", "freight_2axle"), builtin("track", args.track[0]),
-                     87.33 / 3.6, settings=settings)
+                     ms(87.33), settings=settings)
         qf1, qf2 = r.summary["QF1"], r.summary["QF2"]
         ref = ref or (qf1, qf2)
         print(f"{label:16s} {r.status}  QF1 {qf1:.5f} ({100 * (qf1 / ref[0] - 1):+.2f} %)  "

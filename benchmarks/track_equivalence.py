@@ -30,6 +30,7 @@ import argparse
 import numpy as np
 from vehicle_routes import ROUTES as DESIGN_ROUTES
 
+from tcsim.csvfile import write_csv
 from tcsim.geometry import Route, TransitionCurve, parabola, standard_curve, transition_length
 from tcsim.model.parameters import builtin, load_track, load_vehicle
 from tcsim.objectives import COMFORT_FILTERED, criterion_value
@@ -43,7 +44,7 @@ from tcsim.stability import (
     linear_critical_speed,
     linear_scan,
 )
-from tcsim.study.results import write_csv
+from tcsim.units import ms
 
 TRACKS = ("flexible_discrete", "flexible_massless")
 # the fast tracks each vehicle's runs are compared on: the coach's creep saturates in two-point
@@ -63,7 +64,7 @@ def cases(quick):
     """(vehicle, route name, curve name, curve, speed [km/h])."""
     out = []
     for name, R, H, a_lim, kmh in TABLE2[:2] if quick else TABLE2:
-        v = kmh / 3.6
+        v = ms(kmh)
         l0, l0_p = transition_length(5, H, v, a_lim), transition_length(3, H, v, a_lim)
         out.append(("freight_2axle", name, "Bloss", standard_curve(5, R, H, l0), kmh))
         out.append(("freight_2axle", name, "parabola", parabola(R, H, l0_p), kmh))
@@ -75,7 +76,7 @@ def cases(quick):
                 TransitionCurve(5, 1200.0, 0.075, l0, coefficients={5: a5, 4: a4, 3: a3}),
                 87.33))
     for name, R, H, a_lim, kmh in TABLE2[:2]:
-        v = kmh / 3.6
+        v = ms(kmh)
         l0, l0_p = transition_length(5, H, v, a_lim), transition_length(3, H, v, a_lim)
         for curve_name, curve in (("Bloss", standard_curve(5, R, H, l0)),
                                   ("parabola", parabola(R, H, l0_p))):
@@ -85,7 +86,7 @@ def cases(quick):
 
 def measures(vehicle, curve, kmh, track, settings):
     route = Route(curve, straight_length=50.0, arc_length=100.0, run_out=15.0)
-    r = simulate(route, builtin("vehicle", vehicle), builtin("track", track), kmh / 3.6,
+    r = simulate(route, builtin("vehicle", vehicle), builtin("track", track), ms(kmh),
                  settings=settings)
     s = r.summary
     out = dict(status=r.status, steps=s["steps"], wall=s["wall_time"])
@@ -106,7 +107,7 @@ def linear_critical_speeds(kmh=np.arange(10.0, 62.0, 4.0)):
     vehicle = load_vehicle(builtin("vehicle", "freight_2axle"))
     for name in TRACKS:
         modes = [hunting(m) for m in linear_scan(vehicle, load_track(builtin("track", name)),
-                                                  kmh / 3.6)]
+                                                  ms(kmh))]
         zeta = [m.damping_ratio for m in modes]
         print(f"{name}: linear critical speed {linear_critical_speed(kmh, zeta):.2f} km/h; "
               "damping ratio (frequency) of hunting at "
@@ -130,7 +131,7 @@ def nonlinear_cycles(max_step):
             for d in (SMALL_DISTURBANCE, LARGE_DISTURBANCE):
                 if where:
                     where = dict(where, through_tc=d == SMALL_DISTURBANCE)
-                m = [disturbed_run(vehicle, tracks[t], kmh / 3.6, d, settings=settings[t],
+                m = [disturbed_run(vehicle, tracks[t], ms(kmh), d, settings=settings[t],
                                    **where) for t in TRACKS]
                 print(f"{kmh:5.0f} km/h {place:8s} after {1e3 * d:g} mm: amplitude "
                       f"{1e3 * m[0].amplitude:.2f} / {1e3 * m[1].amplitude:.2f} mm "

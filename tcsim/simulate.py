@@ -43,6 +43,7 @@ Contact quantities (Q, Y, creepages, angles) are averages over each sampling per
 
 from __future__ import annotations
 
+import contextvars
 import json
 import logging
 import math
@@ -59,9 +60,14 @@ from tcsim.geometry import curve_record
 from tcsim.model import wheel_rail as wr
 from tcsim.model.parameters import GRAVITY, load_track, load_vehicle
 from tcsim.atomic import ResultFileError, write_atomic
-from tcsim.config import ArgumentError, Key
+from tcsim.config import ArgumentError, Key, validate
 
 SOLUTION_FILE = "solution.sol"  # Exudyn's solution file in a run's folder
+# a function of (simulated time, end time) [s] that a run calls about every WATCH_PERIOD s of
+# wall time from its post-step function: progress inside a run (tcsim.study.progress sets it
+# in a thread while a task is open; a context variable, so other threads' runs are not seen)
+WATCH = contextvars.ContextVar("tcsim_simulation_watch", default=None)
+WATCH_PERIOD = 0.5  # [s] of wall time
 SOLVERS = ("DOPRI5", "RK44", "RK67", "ExplicitMidpoint", "ExplicitEuler")
 
 
@@ -117,19 +123,12 @@ class SimulationSettings:
     body_lift: float = 0.0
 
     def __post_init__(self):
-        if self.solver not in SOLVERS:
-            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
-        for name in ("absolute_tolerance", "relative_tolerance", "max_step", "min_step",
-                     "sampling_period", "derail_distance", "lift_fraction", "lateral_limit"):
-            value = getattr(self, name)
-            if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-                raise ValueError(f"SimulationSettings.{name} must be a number > 0, got {value!r}")
-        for name in ("start_margin", "end_margin") + (
-                () if self.start_before_tc is None else ("start_before_tc",)):
-            if not getattr(self, name) >= 0:
-                raise ValueError(f"SimulationSettings.{name} must be >= 0 m")
+        validate(self, SIMULATION_KEYS)  # each field's type and range, as a study file's
         if self.min_step > self.max_step:
             raise ValueError("SimulationSettings.min_step must not exceed max_step")
+
+    def to_dict(self) -> dict:
+        return asdict(self)
 
     @classmethod
     def from_dict(cls, d: dict) -> "SimulationSettings":
@@ -140,11 +139,14 @@ class SimulationSettings:
         return cls(**d)
 
 
-def _key(name, doc, unit="", **limits):
-    """A simulation key: its default is SimulationSettings' own."""
+def _key(name, doc, unit="", nullable=None, **limits):
+    """A simulation key: its default is SimulationSettings' own (the key table holds the
+    unit, range and meaning, the dataclass the default: each declared once); nullable: null
+    is a value (default: where the default is null)."""
     default = _DEFAULTS[name]
     kind = SOLVERS if name == "solver" else type(default) if default is not None else float
-    return Key(kind, default, doc, unit, nullable=default is None, **limits)
+    return Key(kind, default, doc, unit, nullable=default is None if nullable is None
+               else nullable, **limits)
 
 
 _DEFAULTS = {f.name: f.default for f in fields(SimulationSettings)}
@@ -162,7 +164,7 @@ SIMULATION_KEYS = {
                             lo=0.0, hi=0.1, lo_open=True),
     "start_before_tc": _key("start_before_tc", "the leading wheelset starts this far before "
                             "the TC, in the exact static equilibrium; null: the whole "
-                            "straight is run", "m", lo=0.0),
+                            "straight is run", "m", nullable=True, lo=0.0),
     "start_margin": _key("start_margin", "with start_before_tc null (or a route starting "
                          "with its arc): the car body starts this far beyond the "
                          "semi-wheelbase from the route's start", "m", lo=0.0),
@@ -259,14 +261,13 @@ class SimulationResult:
 
 
 def _run_folders(folder: Path) -> str:
-    """Where the run folders of a study's result folder, or of a multi-case run, are."""
-    if (folder / "best.json").is_file() or (folder / "runs").is_dir():
-        return ("a study's result folder holds them in runs/<label>/ (initial, parabola, best), "
-                "a multi-case study's in runs/<label>/<case>/")
-    cases = sorted(p.parent.name for p in folder.glob("*/summary.json"))
-    if cases:
-        return "this run of several cases holds one per case: " + ", ".join(
-            str(folder / c) for c in cases[:10]) + (" ..." if len(cases) > 10 else "")
+    """Where the run folders below a folder (a study's result folder: runs/<label>/, a
+    multi-case study's runs/<label>/<case>/; a run of several cases: one per case) are."""
+    found = sorted({p.parent for depth in ("*", "*/*", "*/*/*")
+                    for p in folder.glob(f"{depth}/summary.json")})
+    if found:
+        return "the run folders below it: " + ", ".join(
+            str(p) for p in found[:10]) + (" ..." if len(found) > 10 else "")
     return "a run folder holds summary.json and timeseries.csv (simulate(..., out_dir=...))"
 
 
@@ -291,10 +292,14 @@ class _Monitor:
         self.status, self.reason = "ok", ""
         self.wall0 = time.perf_counter()
         self.seconds = 0.0                  # wall time spent here [s]
+        self.watch, self.t_end, self.watched = WATCH.get(), 0.0, self.wall0
 
     def record(self, mbs, t):
         start = time.perf_counter()
         ok = self._record(mbs, t)
+        if self.watch is not None and start - self.watched > WATCH_PERIOD:
+            self.watched = start
+            self.watch(t, self.t_end)
         self.seconds += time.perf_counter() - start
         return ok
 
@@ -366,13 +371,47 @@ def run_span(route, vehicle, settings) -> tuple[float, float]:
     return s_start, s_end
 
 
-def simulate(route, vehicle, track, speed, settings=None, out_dir=None) -> SimulationResult:
+@dataclass(frozen=True)
+class Scenario:
+    """One simulation's inputs: the route (tcsim.geometry.Route), the vehicle and the track
+    (parameter objects from load_vehicle / load_track, or their YAML files or built-in names),
+    the speed [m/s] held along the route and the SimulationSettings (or a dict of its fields;
+    None: the defaults). ``simulate(scenario)`` runs it."""
+
+    route: object
+    vehicle: object
+    track: object
+    speed: float
+    settings: object = None
+
+
+def simulate(route, vehicle=None, track=None, speed=None, settings=None,
+             out_dir=None) -> SimulationResult:
     """Run the vehicle along the route at constant speed [m/s]; see the module docstring.
 
-    vehicle, track: parameter objects from load_vehicle / load_track, or paths of their YAML
-    files; settings: SimulationSettings or a dict of its fields; out_dir: folder for
-    timeseries.csv, summary.json (and the solution file if settings ask for it), or None.
+    ``simulate(scenario, out_dir=None)`` with a :class:`Scenario`, or with its parts:
+    ``simulate(route, vehicle, track, speed, settings=None, out_dir=None)``; vehicle, track:
+    parameter objects from load_vehicle / load_track, or paths of their YAML files; settings:
+    SimulationSettings or a dict of its fields; out_dir: folder for timeseries.csv,
+    summary.json (and the solution file if settings ask for it), or None.
     """
+    if isinstance(route, Scenario):
+        given = [name for name, value in (("vehicle", vehicle), ("track", track),
+                                          ("speed", speed), ("settings", settings))
+                 if value is not None]
+        if given:
+            raise ArgumentError([("simulate", given[0], "a Scenario holds it: give "
+                                  "simulate(scenario, out_dir=...) or the parts, not both")])
+        route, vehicle, track, speed, settings = (route.route, route.vehicle, route.track,
+                                                  route.speed, route.settings)
+    missing = [name for name, value in (("vehicle", vehicle), ("track", track), ("speed", speed))
+               if value is None]
+    if missing:
+        raise ArgumentError([("simulate", missing[0], "missing: give a Scenario, or the route, "
+                              "vehicle, track and speed [m/s]")])
+    if isinstance(speed, bool) or not isinstance(speed, (int, float, np.number)):
+        raise ArgumentError([("simulate", "speed", f"expected a number [m/s], got "
+                              f"{type(speed).__name__}")])
     from tcsim.model.assembly import VehicleTrackSystem  # imports Exudyn
     if jit.compilation_pending():
         logging.getLogger("tcsim").info(jit.compilation_notice())
@@ -407,6 +446,7 @@ def simulate(route, vehicle, track, speed, settings=None, out_dir=None) -> Simul
         from tcsim.contact.derailment import nadal_limit
         nadal = float(nadal_limit(math.radians(70.0), vehicle.friction))
     monitor = _Monitor(system, settings, nadal, vehicle.static_wheel_load)
+    monitor.t_end = t_end
     mbs = system.mbs
     mbs.SetPostStepUserFunction(monitor.record)
     sim = exu.SimulationSettings()

@@ -5,13 +5,13 @@ gives its own value): aggregation, the case journal and its resume, workers, bad
 import csv
 import json
 import multiprocessing
+import re
 import textwrap
 
 import numpy as np
 import pytest
-from fakes import FakeSimulation, study_file, use_simulator
+from fakes import FakeSimulation, run_study, study_file, use_simulator
 
-from tcsim.study import runner
 from tcsim.study.cases import aggregate
 from tcsim.study.cli import main
 from tcsim.study.schema import StudyError, load_study
@@ -40,7 +40,7 @@ def test_aggregates_are_the_weighted_mean_and_the_maximum():
 
 
 def test_each_evaluation_is_the_aggregate_of_its_cases(tmp_path, fake):
-    best = runner.run_study(load_study(case_study(tmp_path)), progress=lambda line: None)
+    best = run_study(load_study(case_study(tmp_path)), progress=lambda line: None)
     out = tmp_path / "out"
     journal = records(out / "evaluations.jsonl")
     cases = records(out / "cases.jsonl")
@@ -69,6 +69,10 @@ def test_each_evaluation_is_the_aggregate_of_its_cases(tmp_path, fake):
     speeds = sorted({float(line.split(",")[2]) for line in band[1:]})
     assert speeds == pytest.approx([80.0, 87.5, 95.0])
     assert len(band) == 1 + 3 * 3 and (out / "figures" / "criterion_speed.png").exists()
+    units = dict(line.split(",") for line in (out / "band_units.csv").read_text().splitlines())
+    assert list(units) == ["column"] + band[0].split(",")   # every column, in its order
+    assert units["criterion"] == "m/s^3" and units["speed_kmh"] == "km/h" and units["l0"] == "m"
+    assert units["PCT_standing"] == "%" and units["curve"] == ""
 
 
 def test_an_interrupted_evaluation_resumes_case_by_case(tmp_path, monkeypatch):
@@ -83,14 +87,14 @@ def test_an_interrupted_evaluation_resumes_case_by_case(tmp_path, monkeypatch):
     sim.stop_at = 5
     path = case_study(tmp_path)
     with pytest.raises(KeyboardInterrupt):
-        runner.run_study(load_study(path), progress=lambda line: None)
+        run_study(load_study(path), progress=lambda line: None)
     out = tmp_path / "out"
     assert len(records(out / "cases.jsonl")) == 1
     assert not (out / "best.json").exists()
     first = records(out / "cases.jsonl")[0]
 
     resumed = use_simulator(monkeypatch, FakeSimulation())
-    best = runner.run_study(load_study(path), progress=lambda line: None)
+    best = run_study(load_study(path), progress=lambda line: None)
     # the finished case is not simulated again: its line is the one kept
     cases = records(out / "cases.jsonl")
     assert cases[0] == first
@@ -104,14 +108,14 @@ def test_an_interrupted_evaluation_resumes_case_by_case(tmp_path, monkeypatch):
 
     use_simulator(monkeypatch, FakeSimulation())
     (tmp_path / "again").mkdir()
-    reference = runner.run_study(load_study(case_study(tmp_path / "again")),
+    reference = run_study(load_study(case_study(tmp_path / "again")),
                                  progress=lambda line: None)
     assert best["QF"] == reference["QF"] and best["coefficients"] == reference["coefficients"]
 
 
 def test_relative_max_is_1_for_the_initial_curve_and_below_where_every_case_improves(
         tmp_path, fake):
-    best = runner.run_study(load_study(case_study(
+    best = run_study(load_study(case_study(
         tmp_path, objective="objective: {aggregate: max, relative: true}\n")),
         progress=lambda line: None)
     assert best["QF_initial"] == 1.0
@@ -123,11 +127,11 @@ def test_relative_max_is_1_for_the_initial_curve_and_below_where_every_case_impr
                     reason="the stand-in simulation reaches worker processes by fork")
 def test_cases_side_by_side_in_worker_processes_give_the_same_numbers(tmp_path, monkeypatch):
     use_simulator(monkeypatch, FakeSimulation())
-    serial = runner.run_study(load_study(case_study(tmp_path, i_lim=3)),
+    serial = run_study(load_study(case_study(tmp_path, i_lim=3)),
                               progress=lambda line: None)
     parallel_dir = tmp_path / "parallel"
     parallel_dir.mkdir()
-    parallel = runner.run_study(load_study(case_study(parallel_dir, i_lim=3)),
+    parallel = run_study(load_study(case_study(parallel_dir, i_lim=3)),
                                 progress=lambda line: None, workers=2)
     for key in ("QF", "QF_initial", "QF_parabola", "coefficients", "QF_cases"):
         assert parallel[key] == serial[key], key
@@ -217,13 +221,13 @@ def test_a_case_by_a_lim_runs_at_the_formula_speed_with_its_own_files(tmp_path):
 
 def test_a_moved_result_folder_holds_the_cases_own_files(tmp_path, fake):
     from tcsim.model.parameters import load_track, load_vehicle
-    from tcsim.study.results import model_file
+    from tcsim.study.folder import model_file
     path = case_study(tmp_path, i_lim=2, cases="""
         cases:
           - {speed_kmh: 80}
           - {name: wet, speed_kmh: 87.33, vehicle: variants/friction_0.2, track: rigid}
         """)
-    runner.run_study(load_study(path), progress=lambda line: None)
+    run_study(load_study(path), progress=lambda line: None)
     moved = tmp_path / "elsewhere" / "moved"
     moved.parent.mkdir()
     (tmp_path / "out").rename(moved)
@@ -247,10 +251,16 @@ def test_noise_command_near_a_smooth_criterion_finds_its_slope_and_little_noise(
     result = json.loads((tmp_path / "out" / "noise" / "noise.json").read_text())
     rows = (tmp_path / "out" / "noise" / "noise.csv").read_text().splitlines()
     assert rows[0].split(",")[-2:] == ["v80", "v95"] and len(rows) == 1 + 5
+    units = (tmp_path / "out" / "noise" / "noise_units.csv").read_text().splitlines()
+    assert units[1:] == ["t,-", "QF,m/s^3", "fit,m/s^3", "residual,m/s^3", "status,", "reason,",
+                         "v80,m/s^3", "v95,m/s^3"]
+    assert result["units"]["slope"] == "m/s^3" and result["units"]["noise_relative"] == "-"
     # the stand-in's criterion is smooth in the coefficients: a clear slope, noise far below it
     assert result["ok"] == 5 and abs(result["slope"]) > 0
     assert result["resolvable_step"] < 0.1 * 0.01  # a tenth of the step shows the slope
-    assert "smallest resolvable step" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "smallest resolvable step" in out and "noise: t = +0.02: ok" in out
+    assert "(5/5 evaluations in " in out
     assert main(["noise", str(path), "--direction", "A7"]) == 2  # degree 5: A5, A4 only
 
 
@@ -258,12 +268,20 @@ def test_report_of_design_studies_writes_design_csv_from_their_bands(tmp_path, f
     folder = tmp_path / "design"
     study = load_study(case_study(tmp_path, objective="objective: {aggregate: max, "
                                   "relative: true}\n"), output=folder / "cases")
-    runner.run_study(study, progress=lambda line: None)
+    run_study(study, progress=lambda line: None)
     assert main(["report", str(folder)]) == 0
     [row] = list(csv.DictReader(open(folder / "design.csv")))
     assert row["study"] == "cases" and row["aggregate"] == "relative max"
     assert row["cases"] == "v80=80km/h;v95=95km/hx3" and row["QF_initial"] == "1.0"
+    units = dict(line.split(",") for line in (folder / "design_units.csv").read_text().splitlines())
+    # a relative objective's values are ratios (the initial curve's is 1); its cases' are not
+    assert units["QF_optimum"] == "-" and units["noise_relative"] == "-"
+    best = json.loads((folder / "cases" / "best.json").read_text())
+    assert best["units"]["QF"] == "-" and best["units"]["QF_cases"] == "m/s^3"
+    page = (folder / "cases" / "report.html").read_text()
+    assert re.search(r"done: QF1 \S+ -, ", page) and "<th>optimum [m/s^3]</th>" in page
     band = [line.split(",") for line in (folder / "cases" / "band.csv").read_text().splitlines()[1:]]
     value = {(r[1], float(r[2])): float(r[5]) for r in band}
     worst = max(value[("best", v)] / value[("initial", v)] for v in (80.0, 87.5, 95.0))
     assert float(row["band_worst_vs_initial"]) == pytest.approx(worst, rel=1e-12)
+

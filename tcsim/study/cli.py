@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from tcsim.study.options import option_number
+from tcsim.study.progress import Reporter
 from tcsim.units import kmh
 
 EXIT_BAD_INPUT = 2
@@ -47,16 +48,16 @@ def cmd_validate(args) -> int:
         r = s.route_data
         print(f"{s.name}: degree {r['degree']}, R = {r['R']:g} m, H = {1000 * r['cant']:g} mm, "
               f"a_lim = {r['a_lim']:g} m/s^2, v = {r['speed_kmh']:.2f} km/h, l0 = {s.l0:.2f} m, "
-              f"{s.criterion}, IDZ={s.idz}, i_lim = {s.data['optimizer']['i_lim']} -> {s.output}")
+              f"{s.criterion}, IDZ={s.idz}, i_lim = {s.optimizer.i_lim} -> {s.output}")
         if r["ifc"]:
             curve = r["initial_curve"]
             print(f"  route from {r['ifc']}: transition {r['transition']}"
                   + (f" of alignment {r['alignment']!r}" if r["alignment"] else "")
                   + (f", the {curve} family" if isinstance(curve, str) else ", a polynomial"))
         if s.cases:
-            o = s.data["objective"]
-            print(f"  {len(s.cases)} cases, {'relative ' if o['relative'] else ''}"
-                  f"{o['aggregate']}: " + ", ".join(
+            o = s.objective
+            print(f"  {len(s.cases)} cases, {'relative ' if o.relative else ''}"
+                  f"{o.aggregate}: " + ", ".join(
                       f"{c.name} {c.speed_kmh:.2f} km/h" + (f" x{c.weight:g}" if c.weight != 1 else "")
                       + ("" if c.vehicle_path == s.vehicle_path else f" vehicle {c.vehicle_path.name}")
                       + ("" if c.track_path == s.track_path else f" track {c.track_path.name}")
@@ -67,23 +68,18 @@ def cmd_validate(args) -> int:
     return 0
 
 
-_QUIET = False  # -q: progress lines are not printed (set by main)
+# progress lines and bars on standard output (tcsim.study.progress); none with -q (set by main)
+_print = Reporter()
 _HANDLER = None  # the handler main() gave the logger tcsim
-
-
-def _print(line: str):
-    """A progress line (not printed with -q)."""
-    if not _QUIET:
-        print(line, flush=True)
 
 
 def _logging(quiet: bool, verbose: bool):
     """tcsim's log on stderr: notices (INFO) by default, warnings only with -q, everything
     with -v."""
     import logging
-    global _QUIET
-    _QUIET = quiet
-    global _HANDLER
+    global _HANDLER, _print
+    _print = Reporter()  # main() called again in one process: no task of an earlier call
+    _print.quiet = quiet
     logger = logging.getLogger("tcsim")
     if _HANDLER is not None:   # main() called again in one process
         logger.removeHandler(_HANDLER)
@@ -94,8 +90,9 @@ def _logging(quiet: bool, verbose: bool):
 
 
 def cmd_run(args) -> int:
+    from tcsim.study.folder import ResultFolder
     from tcsim.study.processes import stop_on_interrupt
-    from tcsim.study.runner import run_multi, run_study
+    from tcsim.study.runner import run
     from tcsim.study.study import MultiStudy
     study = _load(args.study, args.out)
     if args.scheduler and not isinstance(study, MultiStudy) and not study.cases:
@@ -109,25 +106,25 @@ def cmd_run(args) -> int:
         if scheduler and scheduler != "local" and args.workers > 1:
             print(f"warning: --workers {args.workers} is ignored: the cluster at {scheduler} "
                   "has its own workers", file=sys.stderr)
-        run_multi(study, args.max_evals, args.workers, progress=_print, scheduler=scheduler)
-        print(f"report: {study.output / 'report.md'}")
+        run(study, study.output, args.workers, scheduler, _print, args.max_evals)
+        print(f"report: {ResultFolder(study.output).report_md}")
     else:
         if args.workers > 1 and len(study.cases) < 2:
             print(f"warning: --workers {args.workers} is ignored: a single route of one case "
                   "asks for one simulation at a time", file=sys.stderr)
-        best = run_study(study, args.max_evals, progress=_print, workers=args.workers,
-                         scheduler=args.scheduler)
+        best = run(study, study.output, args.workers, args.scheduler, _print,
+                   args.max_evals).best
         print(_result_line(best, study.output))
     return 0
 
 
 def _result_line(best: dict, folder) -> str:
     """The one line a study's run prints (also with -q)."""
-    from tcsim.study.plots import QF_UNITS
+    from tcsim.study.folder import best_units
     if not best.get("admissible", True):
         return f"{best['name']}: {best['message']}; {folder}"
     return (f"{best['name']}: {best['criterion']} {best['QF']:.6g} "
-            f"{QF_UNITS.get(best['criterion'], '')} (initial {best['QF_initial']:.6g}, parabola "
+            f"{best_units(best)['QF']} (initial {best['QF_initial']:.6g}, parabola "
             f"{best['QF_parabola']:.6g}), {best['evaluations']} simulations, "
             f"{best['stop_reason']}; {folder}")
 
@@ -144,7 +141,7 @@ def _single_route(args, out=None):
 
 
 def cmd_simulate(args) -> int:
-    from tcsim.study.runner import simulate_curve
+    from tcsim.study.evaluator import simulate_curve
     study = _single_route(args)
     if study is None:
         return EXIT_BAD_INPUT
@@ -155,36 +152,75 @@ def cmd_simulate(args) -> int:
 
 
 def cmd_stability(args) -> int:
+    from tcsim import builtin, stability
+    from tcsim.geometry import standard_curve
     from tcsim.model.parameters import load_track, load_vehicle
-    from tcsim.stability import Arc, write_results
-    from tcsim.study.runner import check_folder
-    speeds = _merged(args.speed, "--speed", key=lambda v: round(v, 6))
+    from tcsim.study.folder import check_folder
+    speeds = _merged(args.speed, "--speed")
+    length = stability.RUN_LENGTH if args.length is None else args.length
+    small = stability.SMALL_DISTURBANCE if args.small_mm is None else 1e-3 * args.small_mm
+    large = stability.LARGE_DISTURBANCE if args.large_mm is None else 1e-3 * args.large_mm
     if _too_large(args, "--speed values", len(speeds), LIMITS["--speed"]):
         return EXIT_BAD_INPUT
-    check_folder(Path(args.out))  # before the analysis, not after it
-    study = _single_route(args)
-    if study is None:
+    where = args.study or "tcsim stability"
+    shortest = 2 * stability.WINDOW + 10.0
+    problem = (f"--length: at least {shortest:g} m, got {length:g}" if not length >= shortest
+               else "--small-mm, --large-mm: need small < large" if not small < large
+               else "--speed: give at least one speed [km/h] (or a study: its speed)"
+               if not (speeds or args.study) else
+               "--vehicle, --track, --arc: a study names its own vehicle, track and arc; give "
+               "the study or these" if args.study and (args.vehicle or args.track or args.arc)
+               else None)
+    if problem:
+        print(f"{where}: {problem}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    if any(c.vehicle_path != study.vehicle_path or c.track_path != study.track_path
-           for c in study.cases):
-        print(f"notice: {args.study}: stability analyses the study's own vehicle "
-              f"({study.vehicle_path.name}) and track ({study.track_path.name}), not the "
-              "cases' own files (give a study of that vehicle and track for those)",
-              file=sys.stderr)
-    # the study's arc, entered through its initial transition curve
-    arc = None if args.straight_only else Arc(study.initial, study.route_data["cant_pivot"])
-    write_results(args.out, load_vehicle(study.vehicle_path), load_track(study.track_path),
-                  speeds or [kmh(study.speed)], nonlinear=not args.linear_only, arc=arc,
-                  progress=_print)
+    check_folder(Path(args.out))  # before the analysis, not after it
+    if args.study:
+        study = _single_route(args)
+        if study is None:
+            return EXIT_BAD_INPUT
+        if any(c.vehicle_path != study.vehicle_path or c.track_path != study.track_path
+               for c in study.cases):
+            print(f"notice: {args.study}: stability analyses the study's own vehicle "
+                  f"({study.vehicle_path.name}) and track ({study.track_path.name}), not the "
+                  "cases' own files (give a study of that vehicle and track for those)",
+                  file=sys.stderr)
+        vehicle, track = study.models()
+        # the study's arc, entered through its initial transition curve
+        arc = None if args.straight_only else stability.Arc(study.initial,
+                                                            study.route_data["cant_pivot"])
+        speeds = speeds or [kmh(study.speed)]
+    else:
+        files = {}
+        for kind, name in (("vehicle", args.vehicle or "freight_2axle"),
+                           ("track", args.track or "flexible_discrete")):
+            files[kind] = builtin.resolve(name, kind, Path.cwd())
+            if files[kind] is None:
+                print(f"{name}: no such {kind} file and no built-in {kind} of that name "
+                      f"(built-in: {', '.join(builtin.names(kind))})", file=sys.stderr)
+                return EXIT_BAD_INPUT
+        vehicle, track = load_vehicle(files["vehicle"]), load_track(files["track"])
+        arc = None
+        if args.arc and not args.straight_only:
+            radius, cant_mm, l0 = args.arc
+            if not (50 <= radius <= 1e5 and 1 <= l0 <= 2000  # the study keys' R and l0
+                    and 0 <= 1e-3 * cant_mm < 0.5 * vehicle.contact_distance):
+                print(f"{where}: --arc: need R_M in [50, 1e5], L0_M in [1, 2000] and 0 <= "
+                      f"CANT_MM < half the contact distance, got {radius:g} {cant_mm:g} "
+                      f"{l0:g}", file=sys.stderr)
+                return EXIT_BAD_INPUT
+            arc = stability.Arc(standard_curve(degree=5, R=radius, H=1e-3 * cant_mm, l0=l0))
+    stability.write_results(args.out, vehicle, track, speeds, nonlinear=not args.linear_only,
+                            length=length, small=small, large=large, arc=arc, progress=_print,
+                            linear_step_kmh=args.linear_step or stability.LINEAR_STEP_KMH)
     return 0
 
 
 def cmd_compare(args) -> int:
-    from tcsim.simulate import SimulationSettings
     from tcsim.study.compare import COLUMNS, SPEED_COLUMNS, compare, format_rows, parse_curve
     from tcsim.study.study import MultiStudy
     specs = _merged(args.curve or ["initial"], "--curve")
-    args.speed = _merged(args.speed, "--speed", key=lambda v: round(v, 6))
+    args.speed = _merged(args.speed, "--speed")
     if (_too_large(args, "--speed values", len(args.speed), LIMITS["--speed"])
             or _too_large(args, "simulations (studies x curves x speeds)", len(args.studies)
                           * len(specs) * max(len(args.speed), 1), LIMITS["simulations"])):
@@ -198,7 +234,7 @@ def cmd_compare(args) -> int:
         if isinstance(study, MultiStudy):
             print(f"{path}: compare takes single-route studies", file=sys.stderr)
             return EXIT_BAD_INPUT
-        nyquist = 0.5 / SimulationSettings.from_dict(study.data["simulation"]).sampling_period
+        nyquist = 0.5 / study.simulation.sampling_period
         if not args.lowpass_hz < nyquist:
             print(f"{path}: --lowpass-hz {args.lowpass_hz:g} is not below the time series' "
                   f"Nyquist frequency {nyquist:g} Hz", file=sys.stderr)
@@ -232,10 +268,9 @@ def cmd_noise(args) -> int:
     study = _single_route(args, args.out)
     if study is None:
         return EXIT_BAD_INPUT
-    from tcsim.study.noise import FOLDER
-    from tcsim.study.runner import check_folder
+    from tcsim.study.folder import ResultFolder, check_folder
     check_folder(Path(study.output))
-    check_folder(Path(study.output) / FOLDER)
+    check_folder(ResultFolder(study.output).noise)
     try:  # every mistake before the first simulation
         _, curve = parse_curve(args.curve, study)
         direction(study, geometry.free_parameters(curve, study.idz), args.direction)
@@ -259,6 +294,7 @@ def cmd_export(args) -> int:
     from tcsim.ifc import IfcError, require_ifcopenshell, writer
     from tcsim.model.parameters import load_vehicle
     from tcsim.study.compare import parse_curve
+    from tcsim.study.folder import ResultFolder
     from tcsim.study.study import MultiStudy
     require_ifcopenshell()
     target = Path(args.ifc)
@@ -268,10 +304,11 @@ def cmd_export(args) -> int:
         raise IfcError(f"--ifc {args.ifc}: no folder {str(target.parent)!r} to write it in")
     source = Path(args.source)
     if source.is_dir():
-        if not (source / "resolved.yaml").is_file():
-            raise IfcError(f"{source}: not a result folder (no resolved.yaml): give a result "
+        resolved = ResultFolder(source).resolved
+        if not resolved.is_file():
+            raise IfcError(f"{source}: not a result folder (no {resolved.name}): give a result "
                            "folder or a study file")
-        study = _load(source / "resolved.yaml", source)
+        study = _load(resolved, source)
     else:
         study = _load(args.source)
     if isinstance(study, MultiStudy):
@@ -376,7 +413,7 @@ def _scheduler(text: str) -> str:
 
 def parser() -> argparse.ArgumentParser:
     import tcsim
-    from tcsim.study.results import NAMED_CURVES
+    from tcsim.study.folder import NAMED_CURVES
     p = argparse.ArgumentParser(
         prog="tcsim",
         description="Optimize railway transition curves with a vehicle-track simulation. A "
@@ -464,22 +501,41 @@ def parser() -> argparse.ArgumentParser:
                        help=f"run more than {LIMITS['--points']} points each way")
     noise.set_defaults(func=cmd_noise)
 
-    stab = sub.add_parser("stability", help="critical speeds of the study's vehicle on its track",
+    stab = sub.add_parser("stability", help="critical speeds of a vehicle on its track",
                           description="Linear (eigenvalues about the steady centred motion on "
                           "straight track: hunting frequency, damping ratio, linear critical "
                           "speed) and nonlinear (sustained motion after a small and a large "
-                          "disturbance, nonlinear critical speed, on straight track and in the "
-                          "study's arc, entered through its initial transition curve) "
-                          "stability of the study's vehicle and track: stability.csv, "
-                          "stability.json, bifurcation.png and root_locus.png in --out (as "
-                          "python -m tcsim.stability).")
-    stab.add_argument("study", help="single-route study file (YAML) or built-in study name")
+                          "disturbance, nonlinear critical speed, on straight track and in an "
+                          "arc entered through a transition curve) stability of a study's "
+                          "vehicle and track (its arc: the study's, through its initial "
+                          "curve), or of --vehicle and --track (an arc: --arc): "
+                          "stability.csv, stability.json, bifurcation.png and root_locus.png "
+                          "in --out (python -m tcsim.stability is the same).")
+    stab.add_argument("study", nargs="?", help="single-route study file (YAML) or built-in "
+                      "study name (none: --vehicle, --track, --speed)")
     stab.add_argument("--speed", type=option_number("stability --speed"), action="append", metavar="KMH",
                       help="speed [km/h], repeatable (default: the study's speed)")
     stab.add_argument("--out", type=_path, required=True, help="output folder")
+    stab.add_argument("--vehicle", help="without a study: vehicle file or built-in name "
+                      "(default freight_2axle)")
+    stab.add_argument("--track", help="without a study: track file or built-in name (default "
+                      "flexible_discrete)")
+    stab.add_argument("--arc", type=float, nargs=3, metavar=("R_M", "CANT_MM", "L0_M"),
+                      help="without a study: also run in a circular arc of radius R_M and cant "
+                      "CANT_MM, entered through a Bloss transition curve of length L0_M")
+    stab.add_argument("--length", type=option_number("--length"),
+                      help="run per disturbance on the straight and in the arc [m] (default: "
+                      "tcsim.stability.RUN_LENGTH, 200 m)")
+    stab.add_argument("--small-mm", type=option_number("--small-mm"),
+                      help="small disturbance [mm] (default: SMALL_DISTURBANCE, 0.2 mm)")
+    stab.add_argument("--large-mm", type=option_number("--large-mm"),
+                      help="large disturbance [mm] (default: LARGE_DISTURBANCE, 5 mm)")
+    stab.add_argument("--linear-step", type=option_number("--linear-step"),
+                      help="speed step of the linear analysis [km/h] (default: "
+                      "LINEAR_STEP_KMH, 2.5 km/h)")
     stab.add_argument("--linear-only", action="store_true", help="no nonlinear runs")
     stab.add_argument("--straight-only", action="store_true",
-                      help="nonlinear runs on the straight only, not in the study's arc")
+                      help="nonlinear runs on the straight only, not in the arc")
     stab.add_argument("--force", action="store_true",
                       help=f"run more than {LIMITS['--speed']} speeds")
     stab.set_defaults(func=cmd_stability)
@@ -576,12 +632,12 @@ def main(argv=None) -> int:
 
     from concurrent.futures.process import BrokenProcessPool
 
+    from tcsim.atomic import ResultFileError
     from tcsim.config import ConfigError  # StudyError too
     from tcsim.ifc import IfcError
     from tcsim.study.cluster import ClusterError
     from tcsim.study.journal import JournalError
     from tcsim.study.lock import FolderLocked
-    from tcsim.study.results import ResultFileError
     try:
         return args.func(args)
     except ConfigError as exc:

@@ -25,16 +25,20 @@ import re
 from pathlib import Path
 
 from tcsim import geometry, timeseries
+from tcsim.csvfile import write_csv
 from tcsim.objectives import MEASURES, quality_function
-from tcsim.study.criteria import SPEED_COLUMNS, speed_rows
-from tcsim.study.results import NAMED_CURVES, write_csv
-from tcsim.study.runner import StudyRun, named_curve
+from tcsim.study.criteria import SPEED_COLUMNS, speed_rows, speed_units
+from tcsim.study.evaluator import Evaluator
+from tcsim.study.folder import NAMED_CURVES, named_curve
+from tcsim.study.progress import reporter
 from tcsim.study.study import Study
 from tcsim.units import ms
 
 COLUMNS = (["study", "curve", "l0", "status"]
            + [f"QF1_{m}" for m in MEASURES] + ["QF1_felt_lowpass", "TC_share_QF1_felt"]
            + [f"QF2_{m}" for m in MEASURES] + ["ws2_arc_amplitude_mm", "wall_time"])
+UNITS = dict({c: "m/s^3" for c in COLUMNS if c.startswith(("QF1_", "QF2_"))}, study="", curve="",
+             l0="m", status="", TC_share_QF1_felt="-", ws2_arc_amplitude_mm="mm", wall_time="s")
 
 _COEFFICIENT = re.compile(r"^\s*A(\d+)\s*=\s*(\S+)\s*$")
 _NAME = re.compile(r"[A-Za-z0-9][\w.+-]*")
@@ -114,18 +118,18 @@ def compare_run(study: Study, spec: str, lowpass_hz: float, progress=None,
     keep_runs/<study>/<curve>/ (and reused from there) if ``keep_runs`` is given, else only in
     memory."""
     label, curve = parse_curve(spec, study)
-    runner = StudyRun(study, None, progress)
     folder = Path(keep_runs) / study.name / label if keep_runs is not None else None
-    info = runner.reference_run(label, curve, folder=folder)
+    with Evaluator(study, progress=progress) as evaluator:
+        info = evaluator.reference_run(label, curve, folder=folder)
     row = {"study": study.name, "curve": label, "l0": curve.l0, "status": info["status"],
            "wall_time": info["wall_time"]}
     if info["status"] != "ok":
         return row
-    ts = runner.runs[label][1]
+    ts = evaluator.runs[label][1]
     if ts is None:  # a run reused from its folder
         ts = timeseries.read(folder / timeseries.FILENAME)
-    route = study.route(curve, runner.s0)
-    own = study.objective_settings()  # the study's differentiation and filter, each measure
+    route = study.route(curve, evaluator.s0)
+    own = study.objective.settings  # the study's differentiation and filter, each measure
     for measure in MEASURES:
         settings = dataclasses.replace(own, measure=measure)
         for criterion in ("QF1", "QF2"):
@@ -141,24 +145,27 @@ def compare_run(study: Study, spec: str, lowpass_hz: float, progress=None,
 def compare(studies: list, specs: list, lowpass_hz: float = 10.0, out=None, progress=None,
             speeds=None, workers: int = 1, keep_runs=None) -> list:
     """Rows of :func:`compare_run` for every study and curve, or with ``speeds`` [km/h] those
-    of :func:`speed_rows` (in ``workers`` processes); written to ``out`` (CSV) if given. The
-    runs are kept (and reused) under ``keep_runs``/<study>/ if given, else only in memory."""
+    of :func:`speed_rows` (in ``workers`` processes); written to ``out`` (CSV, its units beside
+    it in <name>_units.csv) if given. The runs are kept (and reused) under
+    ``keep_runs``/<study>/ if given, else only in memory."""
+    progress = reporter(progress)  # one counted task over every run (tcsim.study.progress)
     if speeds:
         rows = []
         for study in studies:
-            run = StudyRun(study, None, progress, workers=workers)
-            try:
+            with Evaluator(study, workers, progress=progress) as evaluator:
                 curves = dict(parse_curve(spec, study) for spec in specs)
-                rows += speed_rows(run, curves, [ms(v) for v in speeds], Path(keep_runs) / study.name
-                                   if keep_runs is not None else None)
-            finally:
-                if run.pool is not None:
-                    run.pool.close()
+                # each speed run in m/s, shown as given (km/h: the table's edge)
+                rows += speed_rows(evaluator, curves, {v: ms(v) for v in speeds},
+                                   Path(keep_runs) / study.name if keep_runs is not None else None)
     else:
-        rows = [compare_run(study, spec, lowpass_hz, progress, keep_runs) for study in studies
-                for spec in specs]
+        # a study's curve is a simulation in each of its cases
+        with progress.task("compare", sum(len(s.cases) or 1 for s in studies) * len(specs),
+                           "simulations"):
+            rows = [compare_run(study, spec, lowpass_hz, progress, keep_runs) for study in studies
+                    for spec in specs]
     if out is not None:
-        write_csv(rows, out, SPEED_COLUMNS if speeds else COLUMNS)
+        write_csv(rows, out, *((SPEED_COLUMNS, speed_units(studies)) if speeds
+                               else (COLUMNS, UNITS)))
     return rows
 
 

@@ -11,26 +11,26 @@ it gives the smallest step whose smooth change equals the noise, h_min = noise /
 
     tcsim noise STUDY [--curve initial] [--direction parabola|A5|A4|...] [--step H] [--points N]
 
-writes noise.json and noise.csv (with each case's own value) into <output>/noise/ and prints
-the figures. Powell's xtol
-(in parameter units) below h_min, or its ftol below the relative noise, asks for more than the
-criterion holds.
+writes noise.json (with a ``units`` table) and noise.csv (with each case's own value; its units
+in noise_units.csv) into <output>/noise/ and prints the figures. Powell's xtol (in parameter
+units) below h_min, or its ftol below the relative noise, asks for more than the criterion
+holds.
 """
 
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import numpy as np
 
 from tcsim import geometry
 from tcsim.atomic import write_atomic
+from tcsim.csvfile import write_csv
+from tcsim.objectives import CRITERION_UNITS
 from tcsim.study.compare import parse_curve
-from tcsim.study.results import write_csv
-from tcsim.study.runner import StudyRun
+from tcsim.study.evaluator import Evaluator
+from tcsim.study.folder import ResultFolder
 
-FOLDER = "noise"
 COLUMNS = ("t", "QF", "fit", "residual", "status", "reason")  # then each case's value
 
 
@@ -72,22 +72,19 @@ def estimate(study, curve_spec="initial", which="parabola", step=1e-3, points=4,
     """The noise estimate of ``study``'s criterion near a curve (see the module); written to
     <output>/noise/."""
     label, curve = parse_curve(curve_spec, study)
-    run = StudyRun(study, None, progress, workers=workers)
-    try:
+    with Evaluator(study, workers, progress=progress) as evaluator:
         x = geometry.free_parameters(curve, study.idz)
         d = direction(study, x, which)
         ts = step * np.arange(-points, points + 1)
-        run.relative_reference()
+        evaluator.relative_reference()
         rows = []
-        for t in ts:
-            rec = run.evaluate_point(x + t * d)
-            rows.append({"t": float(t), "QF": rec["QF"], "status": rec["status"],
-                         "reason": rec["reason"], **(rec.get("cases") or {})})
-            run.progress(f"[{study.name}] noise: t = {t:+.3g}: {rec['status']} "
-                         f"{study.criterion} = {rec['QF']}")
-    finally:
-        if run.pool is not None:
-            run.pool.close()
+        with evaluator.progress.task(f"[{study.name}] noise", ts.size, "evaluations"):
+            for t in ts:
+                rec = evaluator.evaluate(study.curve(x + t * d))
+                rows.append({"t": float(t), "QF": rec["QF"], "status": rec["status"],
+                             "reason": rec["reason"], **(rec.get("cases") or {})})
+                evaluator.progress.step(f"[{study.name}] noise: t = {t:+.3g}: {rec['status']} "
+                                        f"{study.criterion} = {rec['QF']}")
     ok = [r for r in rows if r["status"] == "ok"]
     if len(ok) >= 4:
         result = fit([r["t"] for r in ok], [r["QF"] for r in ok])
@@ -101,9 +98,19 @@ def estimate(study, curve_spec="initial", which="parabola", step=1e-3, points=4,
     result.update(study=study.name, criterion=study.criterion, curve=label,
                   direction=which, unit_direction=d.tolist(), step=step, points=len(rows),
                   ok=len(ok), cases=[c.to_dict() for c in study.cases])
-    folder = Path(study.output) / FOLDER
-    folder.mkdir(parents=True, exist_ok=True)
-    write_atomic(folder / "noise.json", json.dumps(result, indent=1) + "\n")
-    write_csv(rows, folder / "noise.csv", COLUMNS + tuple(c.name for c in study.cases))
-    result["folder"] = str(folder)
+    # the criterion's unit (a relative objective's aggregate: a ratio); t and the steps:
+    # coefficient units (-); each case's column: its own criterion's
+    unit = "-" if study.objective.relative else CRITERION_UNITS.get(study.criterion, "?")
+    result["units"] = {k: unit if k in ("value", "slope", "curvature", "noise") else "-"
+                       for k in ("value", "slope", "curvature", "noise", "noise_relative",
+                                 "resolvable_step", "step")}
+    folder = ResultFolder(study.output)
+    folder.noise.mkdir(parents=True, exist_ok=True)
+    write_atomic(folder.noise_json, json.dumps(result, indent=1) + "\n")
+    cases = {c.name: study.criterion_for(c) for c in study.cases}
+    write_csv(rows, folder.noise_csv, COLUMNS + tuple(cases),
+              {c: unit for c in COLUMNS} | {"t": "-", "status": "", "reason": ""}
+              | {name: CRITERION_UNITS.get(c.name, "?") if c is not None else ""
+                 for name, c in cases.items()})
+    result["folder"] = str(folder.noise)
     return result

@@ -20,7 +20,7 @@ from pathlib import Path
 
 from tcsim import builtin, config, geometry
 from tcsim.config import ArgumentError, ConfigError, Key
-from tcsim.objectives import NAMED_CRITERIA, OBJECTIVE_KEYS
+from tcsim.objectives import BEYOND_TC, NAMED_CRITERIA, OBJECTIVE_KEYS
 from tcsim.optimize import (
     CONDITION_KEYS,
     PENALTY_KEYS,
@@ -33,6 +33,7 @@ from tcsim.simulate import SIMULATION_KEYS, SimulationSettings
 from tcsim.study.cases import AGGREGATES, SPEED_KMH, parse_cases
 from tcsim.study.cluster import scheduler_address
 from tcsim.study.errors import StudyError, path_argument, plain
+from tcsim.study.folder import MULTI_FILES
 from tcsim.study.study import MultiStudy, Study
 from tcsim.units import kmh, ms
 
@@ -106,18 +107,20 @@ SCHEMA = {
                          "for standing or seated passengers (measure, differentiation and "
                          "filter apply to QF1, QF2 and ACC; beyond_tc to those as well)"),
         **OBJECTIVE_KEYS,
-        "beyond_tc": Key(float, None, "QF stretch: the TC and this much of the arc (0: the TC "
-                         "alone); null: the paper's TC + 100 m", "m", 0.0, 1e4, nullable=True),
+        "beyond_tc": BEYOND_TC,
         "aggregate": Key(AGGREGATES, "mean", "with cases: the evaluation's criterion is the "
-                         "weighted mean of the cases' values or their maximum"),
+                         "weighted mean of the cases' values or their maximum (cases of "
+                         "criterion none left out)"),
         "relative": Key(bool, False, "with cases: each case's value divided by the initial "
                         "curve's in that case before aggregating (max: a value below 1 is "
                         "better than the initial curve in every case)"),
     },
-    "cases": Key(list, None, "running conditions a curve is judged under (robust design): "
-                 "each a mapping with speed_kmh [km/h] or a_lim [m/s^2], optionally name, "
-                 "vehicle, track (files or built-in names) and weight; the TC's length stays the "
-                 "route's; null: the route's own speed only", nullable=True),
+    "cases": Key(list, None, "running conditions a curve is judged under (robust design, a "
+                 "fleet): each a mapping with speed_kmh [km/h] or a_lim [m/s^2], optionally "
+                 "name, vehicle, track (files or built-in names), weight, its own criterion "
+                 "(none: only its conditions count), objective options and safety (the table "
+                 "below); the TC's length stays the route's; null: the route's own speed only",
+                 nullable=True),
     "conditions": {
         "idz": Key((1, 2), 1, "IDZ=1 normalization; IDZ=2 also tangency at both ends"),
         **CONDITION_KEYS,
@@ -152,6 +155,7 @@ SCHEMA = {
 def reference(kinds=("study", "vehicle", "track")) -> str:
     """The key reference of study, vehicle and track files (Markdown; docs/keys.md)."""
     from tcsim.model.parameters import TRACK_REFERENCE, VEHICLE
+    from tcsim.study.cases import CASE_KEYS
     tables = {"study": ("Study files (studies/)", SCHEMA),
               "vehicle": ("Vehicle files (vehicle_models/)", VEHICLE),
               "track": ("Track files (track_models/)", TRACK_REFERENCE)}
@@ -162,13 +166,16 @@ def reference(kinds=("study", "vehicle", "track")) -> str:
             "file's name): mappings merge key by key. A track of type rigid has no vertical "
             "and lateral sections; one of type massless has no mass_kg in them, and only it has "
             "spin.", ""]
-    return "\n".join(head) + "\n" + config.markdown(
-        {tables[k][0]: tables[k][1] for k in kinds})
+    chosen = {tables[k][0]: tables[k][1] for k in kinds}
+    if "study" in kinds:  # a study file's cases: list, each item a mapping of these keys
+        chosen = {**dict(list(chosen.items())[:1]),
+                  "A case of a study's cases: list": CASE_KEYS, **dict(list(chosen.items())[1:])}
+    return "\n".join(head) + "\n" + config.markdown(chosen)
 
 
 _REPLACED_WHOLE = {"route.initial_curve", "studies"}  # never merged key by key
 _MULTI_ONLY = ("studies", "scheduler")  # keys of a multi-route study's own file
-_MULTI_FILES = ("report.md", "report.csv", "design.md", "design.csv")  # beside its routes
+_MULTI_FILES = MULTI_FILES  # beside its routes
 
 
 # -- single study -----------------------------------------------------------------------------
@@ -256,7 +263,8 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
         if family not in geometry.FAMILIES:
             problems.append((where("band_curves"), f"band_curves[{n}]", f"{family!r} is not a "
                              f"family of practice: one of {', '.join(geometry.FAMILIES)}"))
-    files = _model_files(d, where, problems)  # every section's problems before stopping
+    models = {}  # {file: parameters} of every vehicle and track file, each read once
+    files = _model_files(d, where, problems, models)  # every section's problems first
     if not any(k.startswith("simulation") for _, k, _ in problems[n_before:]):
         _check_simulation(d["simulation"], where, problems)
     if len(problems) > n_before:
@@ -269,7 +277,13 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
     speed = _speed(r, where, path, problems, warnings)
     if len(problems) > n_before:
         return None
-    cases = _cases(d, files, where, problems, warnings, origin)
+    cases = _cases(d, files, where, problems, warnings, origin, models)
+    if not cases:  # the route's own speed is a run (with cases: only the TC's design speed)
+        _check_speed(models[files["vehicle"]], files["vehicle"], speed, config.blame(str(path), where, "route.speed_kmh",
+                     "vehicle"), "route.speed_kmh", problems)
+    if len(problems) > n_before:
+        return None
+    unset = _viennese_height(d, cases, origin, where, problems, models)
     if len(problems) > n_before:
         return None
     l0 = _length(r, speed, where, problems, warnings)
@@ -302,12 +316,34 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
     out = Path(output) if output else Path(d["output"] or Path("output") / d["name"])
     d["output"] = str(out)
     return Study(d["name"], path, d, speed, l0, out, files["vehicle"], files["track"], initial,
-                 warnings, cases, start)
+                 warnings, cases, start, unset=unset,
+                 loaded=models)
 
 
-def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
-    """The study's Cases ([] without ``cases:``), their own vehicle and track files checked;
-    d["cases"] resolved (speed_kmh, weight and files filled in)."""
+def _viennese_height(d, cases, origin, where, problems, models) -> dict:
+    """{key: why it must be given} of the route's Viennese-bend height in a fleet study whose
+    vehicles' centres of gravity differ and which does not give it (the default, Table 1's car
+    body, is then no one's in particular); a problem if the study uses the bend itself."""
+    key = "route.viennese_cg_height_m"
+    if key in origin or not cases:
+        return {}
+    vehicles = sorted({c.vehicle_path for c in cases})
+    heights = {v: models[v].body_height + models[v].rolling_radius for v in vehicles}
+    if len(set(heights.values())) < 2:
+        return {}
+    why = ("missing: the Viennese bend is designed for one centre of gravity, and the cases' "
+           "vehicles have their own (" + ", ".join(f"{Path(v).stem} {h:.2f} m" for v, h in
+                                                  heights.items())
+           + " over the track plane): give the height the bend is for")
+    used = d["route"]["initial_curve"] == "viennese" or "viennese" in d["band_curves"]
+    if used:
+        problems.append((where("cases"), key, why))
+    return {key: why}
+
+
+def _cases(d: dict, files: dict, where, problems, warnings, origin, models) -> list:
+    """The study's Cases ([] without ``cases:``), their own vehicle and track files read (into
+    ``models``) and checked; d["cases"] resolved (speed_kmh, weight and files filled in)."""
     if d["cases"] is None:
         for key in ("aggregate", "relative"):
             if (f"objective.{key}" in origin
@@ -316,12 +352,33 @@ def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
                                  "without cases: (it combines the cases' values)"))
         return []
     cases = parse_cases(d["cases"], d["route"], files, where, problems)
+    n_before = len(problems)
     for kind, loader_files in (("vehicle", {c.vehicle_path for c in cases}),
                                ("track", {c.track_path for c in cases})):
         for file in sorted(loader_files - {files[kind]}):
-            _check_models({kind: file}, problems)
+            _check_models({kind: file}, problems, models)
+    if len(problems) == n_before:
+        for n, case in enumerate(cases, 1):
+            _check_speed(models[case.vehicle_path], case.vehicle_path, case.speed,
+                         where("cases"), f"cases[{n}]", problems)
+            criterion = case.criterion or d["objective"]["criterion"]
+            if case.options and not criterion.startswith("QF") and criterion != "ACC":
+                problems.append((where("cases"), f"cases[{n}].objective", f"options of "
+                                 f"QF1, QF2 and ACC; the case's criterion {criterion} has none "
+                                 "(P_CT's signals and interval are EN 12299's)"))
     d["cases"] = [c.to_dict() for c in cases]
     return cases
+
+
+def _check_speed(vehicle, vehicle_file, speed, file, key, problems):
+    """A run of the vehicle (its parameters, read from vehicle_file) at the speed [m/s] is
+    refused above its maximum service speed."""
+    limit = vehicle.max_speed
+    if limit is not None and speed > limit * (1 + 1e-9):
+        problems.append((file, key, f"{kmh(speed):.4g} km/h is above the maximum service speed "
+                         f"of the vehicle {Path(vehicle_file).name} ({kmh(limit):g} km/h, its "
+                         "service.max_speed_kmh): its running gear is not built for it; run "
+                         "it slower or give the case a vehicle built for that speed"))
 
 
 def _route_from_ifc(r: dict, where, warnings, problems):
@@ -459,14 +516,12 @@ def _free_parameters(d: dict, where, path, problems) -> int | None:
 
 def _geometry_check(curve, d):
     from tcsim.optimize import geometry_violations
-    c = d["conditions"]
-    return geometry_violations(curve, Conditions(c["curvature_bounds"], c["monotone_curvature"],
-                                                 c["max_ramp_slope"]))
+    return geometry_violations(curve, Conditions.from_section(d["conditions"]))
 
 
-def _model_files(d: dict, where, problems) -> dict:
-    """{vehicle, track: file} of a study (d's values replaced by the files), each file
-    checked; every problem noted."""
+def _model_files(d: dict, where, problems, models: dict) -> dict:
+    """{vehicle, track: file} of a study (d's values replaced by the files), each file read
+    into ``models`` and checked; every problem noted."""
     files = {}
     for key in ("vehicle", "track"):
         if d[key] is None:
@@ -479,17 +534,19 @@ def _model_files(d: dict, where, problems) -> dict:
         else:
             files[key] = found
             d[key] = str(found)
-    _check_models(files, problems)
+    _check_models(files, problems, models)
     return files
 
 
-def _check_models(files, problems):
-    """Every problem of the vehicle and track files, named by their own files and keys."""
+def _check_models(files, problems, models: dict):
+    """Read the vehicle and track files ({vehicle, track: file}) into ``models`` ({file:
+    parameters}; each file once); every problem of them, named by their own files and keys,
+    noted."""
     from tcsim.model.parameters import load_track, load_vehicle
     for key, loader in (("vehicle", load_vehicle), ("track", load_track)):
-        if key in files:
+        if key in files and files[key] not in models:
             try:
-                loader(files[key])
+                models[files[key]] = loader(files[key])
             except ConfigError as exc:
                 problems.extend(exc.problems)
 
