@@ -8,10 +8,11 @@ import csv
 import json
 import textwrap
 
+import numpy as np
 import pytest
 from fakes import REPO, FakeSimulation, study_file, use_simulator
 
-from tcsim.study import runner
+from tcsim.study import fleet, runner
 from tcsim.study.cli import main
 from tcsim.study.schema import StudyError, load_study
 
@@ -78,6 +79,17 @@ def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp
     assert float(freight[-1]["safety_ratio"]) == pytest.approx((0.5 + 80 / 360) / 0.8)
     for vehicle in ("passenger_coach", "freight_2axle"):
         assert (out / "figures" / f"criterion_speed_{vehicle}.png").exists()
+    # the report's aggregates from band.csv are the study's own
+    rows = fleet.read_band(out)
+    agg = fleet.aggregates(rows, best)
+    assert agg["cases"]["best"] == pytest.approx(best["QF_best_run"], rel=1e-12)
+    assert agg["cases"]["initial"] == pytest.approx(best["QF_initial"], rel=1e-12)
+    assert agg["band"]["initial"] == pytest.approx(np.mean(
+        [r["criterion"] for r in rows if r["curve"] == "initial" and r["criterion"] is not None]))
+    row = fleet.summary(out, rows, best, None)
+    assert row["best_family"] in ("Bloss", "parabola (paper)") and "freight60=freight_2axle@60" \
+        in row["cases"] and row["coefficients"].startswith("A5=")
+    assert len(fleet.table(rows, best)) == 2 + len(rows)
 
 
 def test_studies_without_fleet_keys_keep_their_fingerprints(tmp_path):

@@ -14,6 +14,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
+
 from tcsim.study import plots
 from tcsim.study.cases import Case
 from tcsim.study.criteria import criteria_row
@@ -106,3 +108,152 @@ def safety_row(folder: Path) -> dict:
     out = {k: summary[k] for pair in SAFETY for k in pair}
     out["safety_ratio"] = max(summary[v] / summary[lim] for v, lim in SAFETY)
     return out
+
+
+# -- the fleet report (docs/fleet.md, docs/fleet.csv): from finished result folders -----------
+
+CURVES = ("best", "initial", "parabola", "clothoid", "cosine", "sine", "helmert", "viennese")
+NAMES = {"best": "optimum", "initial": "Bloss", "parabola": "parabola (paper)"}
+PRACTICE = ("initial", "clothoid", "cosine", "sine", "helmert", "viennese", "parabola")
+REPORT_COLUMNS = ("study", "route", "cases", "criterion", "aggregate", "coefficients", "l0_m",
+                  "optimum", "bloss", "parabola", "best_family", "best_family_value",
+                  "noise", "evaluations", "wall_time_s")
+
+
+def read_band(folder) -> list:
+    """band.csv of a fleet result folder, numbers as floats ('' as None)."""
+    import csv
+    with open(Path(folder) / plots.BAND, newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    for row in rows:
+        for key, value in row.items():
+            if key not in ("study", "vehicle", "curve", "status", "criterion_name", "reason"):
+                row[key] = float(value) if value not in ("", None) else None
+    return rows
+
+
+def aggregates(rows, best: dict) -> dict:
+    """{curve: the study's aggregate over its cases' speeds} from band rows: each case's
+    criterion relative to the initial curve's (objective.relative) or as it is, combined by
+    the aggregate (max or weighted mean) over the cases that have a criterion; and the same
+    over every speed of the band ({curve: value} under key 'band')."""
+    from tcsim.study.cases import aggregate
+    counted = [c for c in best["cases"] if c.get("criterion") != "none"]
+    by = {(r["curve"], r["vehicle"], round(r["speed_kmh"], 6)): r for r in rows}
+    vehicles = {c["name"]: Path(c["vehicle"]).stem for c in best["cases"]}
+    band_speeds = sorted({(r["vehicle"], round(r["speed_kmh"], 6)) for r in rows
+                          if r["vehicle"] in {vehicles[c["name"]] for c in counted}})
+    out = {"cases": {}, "band": {}}
+    for curve in {r["curve"] for r in rows}:
+        for label, points in (("cases", [(vehicles[c["name"]], round(c["speed_kmh"], 6), c["weight"])
+                                         for c in counted]),
+                              ("band", [(v, s, 1.0) for v, s in band_speeds])):
+            values = []
+            for vehicle, speed, _ in points:
+                value = by[(curve, vehicle, speed)]["criterion"]
+                reference = by[("initial", vehicle, speed)]["criterion"]
+                values.append(value / reference if best["relative"] else value)
+            out[label][curve] = aggregate(values, [w for *_, w in points], best["aggregate"])
+    return out
+
+
+def safety_worst(rows) -> dict:
+    """{curve: the largest safety_ratio of the constraint-only vehicle(s)' rows}."""
+    out = {}
+    for r in rows:
+        if r["criterion_name"] == "none" and r.get("safety_ratio") is not None:
+            out[r["curve"]] = max(out.get(r["curve"], 0.0), r["safety_ratio"])
+    return out
+
+
+def table(rows, best: dict) -> list:
+    """Markdown lines: every curve at every speed of its vehicles (the cases' speeds in bold)."""
+    cases = {(Path(c["vehicle"]).stem, round(c["speed_kmh"], 6)) for c in best["cases"]}
+    lines = ["| curve | l0 [m] | vehicle | v [km/h] | P_CT standing [%] | P_CT seated [%] | "
+             "Y/Q [-] | (sum Y)_2m [kN] | dQ/Q0 [-] | QF1 [m/s^3] |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    order = {c: k for k, c in enumerate(CURVES)}
+    for r in sorted(rows, key=lambda r: (order.get(r["curve"], 99), r["vehicle"] != "passenger_coach",
+                                         r["speed_kmh"])):
+        speed = f"{r['speed_kmh']:g}"
+        if (r["vehicle"], round(r["speed_kmh"], 6)) in cases:
+            speed = f"**{speed}**"
+        cells = [NAMES.get(r["curve"], r["curve"]), f"{r['l0']:.2f}", r["vehicle"], speed]
+        for key, fmt in (("PCT_standing", ".3f"), ("PCT_seated", ".3f"), ("YQ_max", ".3f"),
+                         ("sumY_max_kN", ".2f"), ("dQ_Q_max", ".3f"), ("QF1", ".4f")):
+            cells.append("-" if r.get(key) is None else format(r[key], fmt))
+        if r["status"] != "ok":
+            cells[4] = f"{r['status']}: {r['reason']}"
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def summary(folder, rows, best: dict, noise: dict | None) -> dict:
+    """docs/fleet.csv's row of a fleet result folder."""
+    agg = aggregates(rows, best)["cases"]
+    families = {c: agg[c] for c in PRACTICE if c in agg}
+    name = min(families, key=families.get)
+    cases = ";".join(f"{c['name']}={Path(c['vehicle']).stem}@{c['speed_kmh']:g}km/h"
+                     + (f"({c['criterion']})" if c.get("criterion") else "")
+                     + ("+safety" if c.get("safety") else "") for c in best["cases"])
+    return {"study": best["name"], "route": f"R {best['R']:g} m, H {1000 * best['H']:g} mm",
+            "cases": cases, "criterion": best["criterion"],
+            "aggregate": f"{best['aggregate']} of the criterion cases"
+                         + (" relative to Bloss" if best["relative"] else ""),
+            "coefficients": ";".join(f"A{j}={a!r}" for j, a in best["coefficients"].items()),
+            "l0_m": repr(best["l0"]), "optimum": repr(agg["best"]),
+            "bloss": repr(agg["initial"]), "parabola": repr(agg["parabola"]),
+            "best_family": NAMES.get(name, name), "best_family_value": repr(families[name]),
+            "noise": repr(noise["noise"]) if noise else "", "evaluations": best["evaluations"],
+            "wall_time_s": round(best["wall_time"])}
+
+
+def curves_figure(studies: dict):
+    """Curvature k R and cant h / H of every family, the parabola and the optimum along the
+    TC, one row of panels per route ({title: (study, best.json)})."""
+    from matplotlib.figure import Figure
+
+    from tcsim.study.results import curve_of
+    fig = Figure(figsize=(10, 3.6 * len(studies)))
+    axes = fig.subplots(len(studies), 2, squeeze=False)
+    for (title, (study, best)), (ax_k, ax_h) in zip(studies.items(), axes):
+        curves = {"best": curve_of(best), "initial": study.initial,
+                  "parabola": study.parabola(),
+                  **{name: study.family(name) for name in CURVES[3:]}}
+        for label, curve in curves.items():
+            l = np.linspace(0.0, curve.l0, 400)
+            style = dict(plots.STYLE[label], label=NAMES.get(label, label) + f" ({curve.l0:.1f} m)")
+            ax_k.plot(l, curve.curvature(l) * curve.R, **style)
+            ax_h.plot(l, curve.superelevation(l) / curve.H, **style)
+        for ax, what in ((ax_k, "curvature k R [-]"), (ax_h, "cant h / H [-]")):
+            ax.set_title(f"{title}: {what.split(' [')[0]}", fontsize=9)
+            ax.set_xlabel("l [m]")
+            ax.set_ylabel(what)
+            ax.grid(alpha=0.3)
+        ax_h.legend(fontsize=7)
+    return fig
+
+
+def speed_figure(routes: dict):
+    """The coach's P_CT (standing) and the freight car's worst safety ratio against speed,
+    every curve, one row per route ({title: band rows})."""
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(10, 3.6 * len(routes)))
+    axes = fig.subplots(len(routes), 2, squeeze=False)
+    for (title, rows), (ax_c, ax_f) in zip(routes.items(), axes):
+        for ax, vehicle, key, what in ((ax_c, "passenger_coach", "PCT_standing",
+                                        "coach: P_CT standing [%]"),
+                                       (ax_f, "freight_2axle", "safety_ratio",
+                                        "freight car: worst of Y/Q, (sum Y)_2m, dQ/Q0 over its limit [-]")):
+            for label in CURVES:
+                points = sorted((r["speed_kmh"], r[key]) for r in rows if r["curve"] == label
+                                and r["vehicle"] == vehicle and r.get(key) is not None)
+                if points:
+                    ax.plot(*zip(*points), marker="o", ms=3,
+                            **dict(plots.STYLE[label], label=NAMES.get(label, label)))
+            ax.set_title(f"{title}: {what.split(' [')[0]}", fontsize=9)
+            ax.set_xlabel("speed [km/h]")
+            ax.set_ylabel(what, fontsize=8)
+            ax.grid(alpha=0.3)
+        ax_c.legend(fontsize=7)
+    return fig

@@ -1,0 +1,60 @@
+"""The tables and figures of docs/fleet.md and docs/fleet.csv, from finished fleet studies.
+
+    PYTHONPATH=. python docs/make_fleet.py output/fleet/route01 output/fleet/route03
+
+Each folder is a result folder of a studies/fleet/ study (run, then `tcsim noise ... --curve
+best --out FOLDER`). Writes docs/fleet.csv, docs/figures/fleet_curves.png and
+docs/figures/fleet_speed.png, and prints the Markdown tables (per route: every curve at every
+speed; the aggregates and the noise) that docs/fleet.md holds.
+"""
+
+import argparse
+import csv
+import json
+from pathlib import Path
+
+from tcsim.study import fleet, plots
+from tcsim.study.schema import load_study
+
+DOCS = Path(__file__).resolve().parent
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("folders", nargs="+", type=Path, help="fleet result folders")
+    args = parser.parse_args()
+    rows_by, studies, summaries = {}, {}, []
+    for folder in args.folders:
+        best = json.loads((folder / "best.json").read_text())
+        noise_file = folder / "noise" / "noise.json"
+        noise = json.loads(noise_file.read_text()) if noise_file.exists() else None
+        rows = fleet.read_band(folder)
+        study = load_study(folder / "resolved.yaml")
+        title = f"{best['name']} (R {best['R']:g} m, H {1000 * best['H']:g} mm)"
+        rows_by[title], studies[title] = rows, (study, best)
+        summaries.append(fleet.summary(folder, rows, best, noise))
+        agg = fleet.aggregates(rows, best)
+        worst = fleet.safety_worst(rows)
+        print(f"\n### {title}\n")
+        print("\n".join(fleet.table(rows, best)))
+        print("\n| curve | l0 [m] | aggregate over the cases | over the band | freight car's "
+              "worst safety ratio |\n|---|---|---|---|---|")
+        l0 = {r["curve"]: r["l0"] for r in rows}
+        for curve in fleet.CURVES:
+            print(f"| {fleet.NAMES.get(curve, curve)} | {l0[curve]:.2f} | "
+                  f"{agg['cases'][curve]:.5f} | {agg['band'][curve]:.5f} | "
+                  f"{worst.get(curve, float('nan')):.3f} |")
+        if noise:
+            print(f"\nnoise of the aggregate near the optimum: {noise['noise']:.3g} "
+                  f"({100 * noise['noise_relative']:.3g} %), {noise['ok']}/{noise['points']} "
+                  f"runs ok, steps of {noise['step']:g} along {noise['direction']}")
+    with open(DOCS / "fleet.csv", "w", newline="") as fh:
+        writer = csv.DictWriter(fh, fieldnames=fleet.REPORT_COLUMNS)
+        writer.writeheader()
+        writer.writerows(summaries)
+    plots.save({"fleet_curves": fleet.curves_figure(studies),
+                "fleet_speed": fleet.speed_figure(rows_by)}, DOCS / "figures")
+
+
+if __name__ == "__main__":
+    main()
