@@ -139,6 +139,10 @@ def test_a_route_speed_above_the_vehicles_is_refused(tmp_path, capsys):
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"{path}: route.speed_kmh: 140 km/h is above the maximum service speed" in err
+    # compare --speed runs the study's vehicle at that speed
+    assert main(["compare", str(study_file(tmp_path, name="b.yaml")), "--speed", "150"]) == 2
+    assert "b.yaml: --speed 150: 150 km/h is above the maximum service speed" in \
+        capsys.readouterr().err
 
 
 def test_a_fleet_without_the_viennese_height_cannot_compare_the_bend(tmp_path, capsys):

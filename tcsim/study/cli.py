@@ -17,7 +17,7 @@ import sys
 from pathlib import Path
 
 from tcsim.study.options import option_number
-from tcsim.units import kmh
+from tcsim.units import kmh, ms
 
 EXIT_BAD_INPUT = 2
 EXIT_WORKER_LOST = 1  # a worker process was killed (out of memory?): the same command resumes
@@ -182,6 +182,7 @@ def cmd_stability(args) -> int:
 def cmd_compare(args) -> int:
     from tcsim.simulate import SimulationSettings
     from tcsim.study.compare import COLUMNS, SPEED_COLUMNS, compare, format_rows, parse_curve
+    from tcsim.study.schema import check_speed
     from tcsim.study.study import MultiStudy
     specs = _merged(args.curve or ["initial"], "--curve")
     args.speed = _merged(args.speed, "--speed", key=lambda v: round(v, 6))
@@ -209,6 +210,12 @@ def cmd_compare(args) -> int:
             except ValueError as exc:
                 print(f"{path}: {exc}", file=sys.stderr)
                 return EXIT_BAD_INPUT
+        problems = []  # the study's vehicle runs at each --speed
+        for v in args.speed:
+            check_speed(study.vehicle_path, ms(v), path, f"--speed {v:g}", problems)
+        if problems:
+            print(f"{path}: {problems[0][1]}: {problems[0][2]}", file=sys.stderr)
+            return EXIT_BAD_INPUT
     rows = compare(studies, specs, args.lowpass_hz, args.out, _print, args.speed, args.workers,
                    args.keep_runs)
     print(format_rows(rows, SPEED_COLUMNS if args.speed else COLUMNS))

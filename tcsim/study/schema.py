@@ -276,7 +276,7 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
         return None
     cases = _cases(d, files, where, problems, warnings, origin)
     if not cases:  # the route's own speed is a run (with cases: only the TC's design speed)
-        _check_speed(files["vehicle"], speed, config.blame(str(path), where, "route.speed_kmh",
+        check_speed(files["vehicle"], speed, config.blame(str(path), where, "route.speed_kmh",
                      "vehicle"), "route.speed_kmh", problems)
     if len(problems) > n_before:
         return None
@@ -356,7 +356,7 @@ def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
             _check_models({kind: file}, problems)
     if len(problems) == n_before:
         for n, case in enumerate(cases, 1):
-            _check_speed(case.vehicle_path, case.speed, where("cases"), f"cases[{n}]", problems)
+            check_speed(case.vehicle_path, case.speed, where("cases"), f"cases[{n}]", problems)
             criterion = case.criterion or d["objective"]["criterion"]
             if case.options and not criterion.startswith("QF") and criterion != "ACC":
                 problems.append((where("cases"), f"cases[{n}].objective", f"options of "
@@ -366,7 +366,7 @@ def _cases(d: dict, files: dict, where, problems, warnings, origin) -> list:
     return cases
 
 
-def _check_speed(vehicle_file, speed, file, key, problems):
+def check_speed(vehicle_file, speed, file, key, problems):
     """A run of the vehicle at the speed [m/s] is refused above its maximum service speed."""
     from tcsim.model.parameters import load_vehicle
     limit = load_vehicle(vehicle_file).max_speed
