@@ -14,21 +14,32 @@ import json
 from pathlib import Path
 
 from tcsim.study import fleet, plots
+from tcsim.study.results import write_csv
 from tcsim.study.schema import load_study
 
 DOCS = Path(__file__).resolve().parent
+SAME_LENGTH = "same_length.csv"  # the families at the optimum's length (--same-length)
 
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("folders", nargs="+", type=Path, help="fleet result folders")
+    parser.add_argument("--same-length", action="store_true",
+                        help="first run (or reuse) the families at the optimum's length into "
+                        "FOLDER/runs/same_length/ and FOLDER/same_length.csv")
+    parser.add_argument("--workers", type=int, default=2, help="processes for those runs")
     args = parser.parse_args()
     rows_by, studies, summaries = {}, {}, []
     for folder in args.folders:
         best = json.loads((folder / "best.json").read_text())
         noise_file = folder / "noise" / "noise.json"
         noise = json.loads(noise_file.read_text()) if noise_file.exists() else None
+        if args.same_length:
+            write_csv(fleet.same_length(folder, args.workers, print), folder / SAME_LENGTH,
+                      fleet.COLUMNS)
         rows = fleet.read_band(folder)
+        if (folder / SAME_LENGTH).exists():
+            rows += fleet.read_band(folder, SAME_LENGTH)
         study = load_study(folder / "resolved.yaml")
         title = f"{best['name']} (R {best['R']:g} m, H {1000 * best['H']:g} mm)"
         rows_by[title], studies[title] = rows, (study, best)
@@ -40,7 +51,8 @@ def main():
         print("\n| curve | l0 [m] | aggregate over the cases | over the band | freight car's "
               "worst safety ratio |\n|---|---|---|---|---|")
         l0 = {r["curve"]: r["l0"] for r in rows}
-        for curve in fleet.CURVES:
+        for curve in [c for c in fleet.CURVES if c in l0] + sorted(c for c in l0
+                                                                   if c not in fleet.CURVES):
             print(f"| {fleet.NAMES.get(curve, curve)} | {l0[curve]:.2f} | "
                   f"{agg['cases'][curve]:.5f} | {agg['band'][curve]:.5f} | "
                   f"{worst.get(curve, float('nan')):.3f} |")

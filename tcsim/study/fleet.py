@@ -34,6 +34,12 @@ def is_fleet(cases) -> bool:
     return len({c.vehicle_path for c in cases}) > 1
 
 
+def vehicle_name(path) -> str:
+    """The name a vehicle file gives itself (its ``name``: also in a result folder's models/)."""
+    from tcsim.model.parameters import load_vehicle
+    return load_vehicle(path).name
+
+
 def groups(cases) -> dict:
     """{(vehicle file, track file): the cases that run them}, in the cases' order."""
     out = {}
@@ -66,37 +72,73 @@ def band(run, best_curve) -> dict:
     curves.update({name: study.family(name) for name in study.data["band_curves"]})
     rows, figures = [], {}
     for (vehicle, track), cases in groups(run.cases).items():
-        name, template = criterion_name(study, cases), next(c for c in cases)
-        group = [Case(f"v{kmh(v):g}", v, vehicle, track, criterion=template.criterion,
-                      options=template.options, safety=template.safety)
-                 for v in speeds_between(cases)]
-        by_speed = {c.speed: c for c in cases}
-        root = run.out / "runs" / "band" / Path(vehicle).stem
-        vehicle_rows = []
-        for label, curve in curves.items():
-            # a case's own run (runs/<label>/<case>/) is the band's run at its speed
-            folders = {c.name: (run.out / "runs" / label / by_speed[c.speed].name
-                                if c.speed in by_speed and label in ("initial", "parabola", "best")
-                                else root / label / c.name) for c in group}
-            runs = run.run_curve(label, curve, group, folders, solution=False)
-            route = study.route(curve, run.s0)
-            for case in group:
-                info, ts = runs[case.name]
-                row = {"study": study.name, "vehicle": Path(vehicle).stem, "curve": label,
-                       "speed_kmh": case.speed_kmh, "l0": curve.l0, "status": info["status"],
-                       "reason": info["reason"], "criterion_name": name or "none"}
-                if info["status"] == "ok" and ts is not None:
-                    values = criteria_row(study, ts, route)
-                    row.update({k: values.get(k) for k in ("PCT_standing", "PCT_seated", "QF1")})
-                    row["criterion"] = info["QF"]
-                    row.update(safety_row(folders[case.name]))
-                vehicle_rows.append(row)
+        name = criterion_name(study, cases)
+        vehicle_rows = vehicle_band(run, curves, cases, run.out / "runs" / "band")
         rows += vehicle_rows
-        figures[f"criterion_speed_{Path(vehicle).stem}"] = plots.speed_figure(
+        figures[f"criterion_speed_{vehicle_name(vehicle)}"] = plots.speed_figure(
             [dict(r, criterion=r["criterion"] if name else r.get("safety_ratio"))
              for r in vehicle_rows], name or SAFETY_LABEL, [c.speed_kmh for c in cases])
     write_csv(rows, run.out / plots.BAND, COLUMNS)
     return figures
+
+
+def vehicle_band(run, curves: dict, cases, root: Path, reuse_cases=True) -> list:
+    """Rows of COLUMNS: each curve ({label: curve}) with the vehicle of ``cases`` (one vehicle
+    and track) at their speeds and between them, run by ``run`` (a StudyRun) into
+    root/<vehicle>/<label>/v<speed>/ or reused from there (or, if ``reuse_cases``, from the
+    case's own run, runs/<label>/<case>/, of the initial curve, the parabola and the optimum)."""
+    study, template = run.study, cases[0]
+    vehicle, track = template.vehicle_path, template.track_path
+    name = criterion_name(study, cases)
+    group = [Case(f"v{kmh(v):g}", v, vehicle, track, criterion=template.criterion,
+                  options=template.options, safety=template.safety)
+             for v in speeds_between(cases)]
+    by_speed = {c.speed: c for c in cases}
+    rows = []
+    for label, curve in curves.items():
+        folders = {c.name: (run.out / "runs" / label / by_speed[c.speed].name
+                            if reuse_cases and c.speed in by_speed
+                            and label in ("initial", "parabola", "best")
+                            else root / vehicle_name(vehicle) / label / c.name) for c in group}
+        runs = run.run_curve(label, curve, group, folders, solution=False)
+        route = study.route(curve, run.s0)
+        for case in group:
+            info, ts = runs[case.name]
+            row = {"study": study.name, "vehicle": vehicle_name(vehicle), "curve": label,
+                   "speed_kmh": case.speed_kmh, "l0": curve.l0, "status": info["status"],
+                   "reason": info["reason"], "criterion_name": name or "none"}
+            if info["status"] == "ok" and ts is not None:
+                values = criteria_row(study, ts, route)
+                row.update({k: values.get(k) for k in ("PCT_standing", "PCT_seated", "QF1")})
+                row["criterion"] = info["QF"]
+                row.update(safety_row(folders[case.name]))
+            rows.append(row)
+    return rows
+
+
+def same_length(folder, workers: int = 2, progress=None) -> list:
+    """The families of practice at the optimum's length (the study's l0), each vehicle at its
+    speeds and between them, in FOLDER/runs/same_length/ (reused when there): rows of COLUMNS
+    whose curve is <family>@l0. Separates a family's shape from its length rule."""
+    from tcsim.geometry import family_curve
+    from tcsim.study.runner import StudyRun
+    from tcsim.study.schema import load_study
+    folder = Path(folder)
+    study = load_study(folder / "resolved.yaml")
+    r = study.route_data
+    curves = {f"{name}@l0": family_curve(name, r["R"], r["cant"], study.l0,
+                                         r["viennese_cg_height_m"] if name == "viennese" else None)
+              for name in CURVES[3:]}
+    run = StudyRun(study, None, progress, workers=workers)
+    run.out = folder  # the run folders' models/ are the result folder's
+    run.models = run.write_models(folder)
+    try:
+        return [row for cases in groups(study.cases).values()
+                for row in vehicle_band(run, curves, cases, folder / "runs" / "same_length",
+                                        reuse_cases=False)]
+    finally:
+        if run.pool is not None:
+            run.pool.close()
 
 
 def safety_row(folder: Path) -> dict:
@@ -120,10 +162,11 @@ REPORT_COLUMNS = ("study", "route", "cases", "criterion", "aggregate", "coeffici
                   "noise", "evaluations", "wall_time_s")
 
 
-def read_band(folder) -> list:
-    """band.csv of a fleet result folder, numbers as floats ('' as None)."""
+def read_band(folder, name=plots.BAND) -> list:
+    """band.csv (or another table of COLUMNS) of a fleet result folder, numbers as floats
+    ('' as None)."""
     import csv
-    with open(Path(folder) / plots.BAND, newline="") as fh:
+    with open(Path(folder) / name, newline="") as fh:
         rows = list(csv.DictReader(fh))
     for row in rows:
         for key, value in row.items():
@@ -140,7 +183,7 @@ def aggregates(rows, best: dict) -> dict:
     from tcsim.study.cases import aggregate
     counted = [c for c in best["cases"] if c.get("criterion") != "none"]
     by = {(r["curve"], r["vehicle"], round(r["speed_kmh"], 6)): r for r in rows}
-    vehicles = {c["name"]: Path(c["vehicle"]).stem for c in best["cases"]}
+    vehicles = {c["name"]: vehicle_name(c["vehicle"]) for c in best["cases"]}
     band_speeds = sorted({(r["vehicle"], round(r["speed_kmh"], 6)) for r in rows
                           if r["vehicle"] in {vehicles[c["name"]] for c in counted}})
     out = {"cases": {}, "band": {}}
@@ -168,7 +211,7 @@ def safety_worst(rows) -> dict:
 
 def table(rows, best: dict) -> list:
     """Markdown lines: every curve at every speed of its vehicles (the cases' speeds in bold)."""
-    cases = {(Path(c["vehicle"]).stem, round(c["speed_kmh"], 6)) for c in best["cases"]}
+    cases = {(vehicle_name(c["vehicle"]), round(c["speed_kmh"], 6)) for c in best["cases"]}
     lines = ["| curve | l0 [m] | vehicle | v [km/h] | P_CT standing [%] | P_CT seated [%] | "
              "Y/Q [-] | (sum Y)_2m [kN] | dQ/Q0 [-] | QF1 [m/s^3] |",
              "|---|---|---|---|---|---|---|---|---|---|"]
@@ -193,7 +236,7 @@ def summary(folder, rows, best: dict, noise: dict | None) -> dict:
     agg = aggregates(rows, best)["cases"]
     families = {c: agg[c] for c in PRACTICE if c in agg}
     name = min(families, key=families.get)
-    cases = ";".join(f"{c['name']}={Path(c['vehicle']).stem}@{c['speed_kmh']:g}km/h"
+    cases = ";".join(f"{c['name']}={vehicle_name(c['vehicle'])}@{c['speed_kmh']:g}km/h"
                      + (f"({c['criterion']})" if c.get("criterion") else "")
                      + ("+safety" if c.get("safety") else "") for c in best["cases"])
     return {"study": best["name"], "route": f"R {best['R']:g} m, H {1000 * best['H']:g} mm",
