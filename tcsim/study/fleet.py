@@ -20,7 +20,7 @@ from tcsim.study import plots
 from tcsim.study.cases import Case
 from tcsim.study.criteria import criteria_row
 from tcsim.study.results import read_json, write_csv
-from tcsim.units import kmh, ms
+from tcsim.units import kmh
 
 COLUMNS = ("study", "vehicle", "curve", "speed_kmh", "l0", "status", "criterion_name",
            "criterion", "PCT_standing", "PCT_seated", "QF1", "YQ_max", "YQ_limit",
@@ -46,13 +46,6 @@ def groups(cases) -> dict:
     for case in cases:
         out.setdefault((case.vehicle_path, case.track_path), []).append(case)
     return out
-
-
-def speeds_between(cases) -> list:
-    """The cases' speeds [m/s] and the midpoints between neighbours (a whole micro-km/h)."""
-    speeds = sorted({c.speed for c in cases})
-    return sorted(set(speeds) | {ms(round(0.5 * (kmh(a) + kmh(b)), 6))
-                                 for a, b in zip(speeds, speeds[1:])})
 
 
 def criterion_name(study, cases) -> str | None:
@@ -87,12 +80,13 @@ def vehicle_band(run, curves: dict, cases, root: Path, reuse_cases=True) -> list
     and track) at their speeds and between them, run by ``run`` (a StudyRun) into
     root/<vehicle>/<label>/v<speed>/ or reused from there (or, if ``reuse_cases``, from the
     case's own run, runs/<label>/<case>/, of the initial curve, the parabola and the optimum)."""
+    from tcsim.study.runner import band_speeds  # the runner imports this module
     study, template = run.study, cases[0]
     vehicle, track = template.vehicle_path, template.track_path
     name = criterion_name(study, cases)
     group = [Case(f"v{kmh(v):g}", v, vehicle, track, criterion=template.criterion,
                   options=template.options, safety=template.safety)
-             for v in speeds_between(cases)]
+             for v in band_speeds(cases)]
     by_speed = {c.speed: c for c in cases}
     rows = []
     for label, curve in curves.items():
