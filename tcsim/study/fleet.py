@@ -272,19 +272,28 @@ def curves_figure(studies: dict):
 
 
 def speed_figure(routes: dict):
-    """The coach's P_CT (standing) and the freight car's worst safety ratio against speed,
-    every curve, one row per route ({title: band rows})."""
+    """The coach's P_CT (standing) relative to Bloss's at the same speed and the freight car's
+    worst safety ratio against speed, every curve, one row per route ({title: band rows})."""
     from matplotlib.figure import Figure
     fig = Figure(figsize=(10, 3.6 * len(routes)))
     axes = fig.subplots(len(routes), 2, squeeze=False)
     for (title, rows), (ax_c, ax_f) in zip(routes.items(), axes):
+        bloss = {(r["vehicle"], round(r["speed_kmh"], 6)): r for r in rows
+                 if r["curve"] == "initial"}
+
+        def value(r, key):
+            if key != "PCT_standing" or r.get(key) is None:
+                return r.get(key)
+            return r[key] / bloss[(r["vehicle"], round(r["speed_kmh"], 6))][key]
+
         for ax, vehicle, key, what in ((ax_c, "passenger_coach", "PCT_standing",
-                                        "coach: P_CT standing [%]"),
+                                        "coach: P_CT standing / Bloss's [-]"),
                                        (ax_f, "freight_2axle", "safety_ratio",
-                                        "freight car: worst of Y/Q, (sum Y)_2m, dQ/Q0 over its limit [-]")):
+                                        "freight car: worst safety / limit [-]")):
             for label in CURVES:
-                points = sorted((r["speed_kmh"], r[key]) for r in rows if r["curve"] == label
-                                and r["vehicle"] == vehicle and r.get(key) is not None)
+                points = sorted((r["speed_kmh"], value(r, key)) for r in rows
+                                if r["curve"] == label and r["vehicle"] == vehicle
+                                and r.get(key) is not None)
                 if points:
                     ax.plot(*zip(*points), marker="o", ms=3,
                             **dict(plots.STYLE[label], label=NAMES.get(label, label)))
