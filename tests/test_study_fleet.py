@@ -8,11 +8,14 @@ import csv
 import json
 import textwrap
 
+import numpy as np
 import pytest
 from fakes import REPO, FakeSimulation, run_study, study_file, use_simulator
 
+from tcsim.study import fleet
 from tcsim.study.cli import main
 from tcsim.study.evaluator import Evaluator
+from tcsim.study.folder import ResultFolder
 from tcsim.study.schema import StudyError, load_study
 
 ROUTE = "route: {run_out: 15.0}\n"  # the coach's leading wheelset runs 10.78 m ahead
@@ -78,6 +81,29 @@ def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp
     assert float(freight[-1]["safety_ratio"]) == pytest.approx((0.5 + 80 / 360) / 0.8)
     for vehicle in ("passenger_coach", "freight_2axle"):
         assert (out / "figures" / f"criterion_speed_{vehicle}.png").exists()
+    # the report's aggregates from band.csv are the study's own
+    folder = ResultFolder(out)
+    resolved = load_study(folder.resolved)
+    vehicles = fleet.case_vehicles(resolved)
+    assert vehicles == {"coach100": "passenger_coach", "coach120": "passenger_coach",
+                        "freight60": "freight_2axle", "freight80": "freight_2axle"}
+    rows = fleet.read_band(folder.band)
+    agg = fleet.aggregates(rows, best, vehicles)
+    assert agg["cases"]["best"] == pytest.approx(best["QF_best_run"], rel=1e-12)
+    assert agg["cases"]["initial"] == pytest.approx(best["QF_initial"], rel=1e-12)
+    assert agg["band"]["initial"] == pytest.approx(np.mean(
+        [r["criterion"] for r in rows if r["curve"] == "initial" and r["criterion"] is not None]))
+    row = fleet.summary(rows, best, vehicles, None)
+    assert row["best_family"] in ("Bloss", "parabola (paper)") and "freight60=freight_2axle@60" \
+        in row["cases"] and row["coefficients"].startswith("A5=")
+    assert len(fleet.table(rows, best, vehicles)) == 2 + len(rows)
+    # the families at the optimum's length, each vehicle at its speeds
+    models = sorted(folder.models.iterdir())
+    same = fleet.same_length(resolved, out, workers=1)
+    assert {r["curve"] for r in same} == {f"{f}@l0" for f in fleet.CURVES[3:]}
+    assert {r["l0"] for r in same} == {best["l0"]} and len(same) == 5 * 6
+    assert (folder.same_length_runs / "freight_2axle" / "sine@l0" / "v70" / "run.json").exists()
+    assert sorted(folder.models.iterdir()) == models  # the runs name the folder's own models/
 
 
 def test_studies_without_fleet_keys_keep_their_fingerprints(tmp_path):
@@ -127,6 +153,10 @@ def test_a_route_speed_above_the_vehicles_is_refused(tmp_path, capsys):
     assert main(["validate", str(path)]) == 2
     err = capsys.readouterr().err
     assert f"{path}: route.speed_kmh: 140 km/h is above the maximum service speed" in err
+    # compare --speed runs the study's vehicle at that speed
+    assert main(["compare", str(study_file(tmp_path, name="b.yaml")), "--speed", "150"]) == 2
+    assert "b.yaml: --speed 150: 150 km/h is above the maximum service speed" in \
+        capsys.readouterr().err
 
 
 def test_a_fleet_without_the_viennese_height_cannot_compare_the_bend(tmp_path, capsys):

@@ -278,8 +278,9 @@ def _build_study(data: dict, origin: dict, path: Path, problems, name=None, outp
         return None
     cases = _cases(d, files, where, problems, warnings, origin, models)
     if not cases:  # the route's own speed is a run (with cases: only the TC's design speed)
-        _check_speed(models[files["vehicle"]], files["vehicle"], speed, config.blame(str(path), where, "route.speed_kmh",
-                     "vehicle"), "route.speed_kmh", problems)
+        check_speed(models[files["vehicle"]], files["vehicle"], speed,
+                    config.blame(str(path), where, "route.speed_kmh", "vehicle"),
+                    "route.speed_kmh", problems)
     if len(problems) > n_before:
         return None
     unset = _viennese_height(d, cases, origin, where, problems, models)
@@ -358,8 +359,8 @@ def _cases(d: dict, files: dict, where, problems, warnings, origin, models) -> l
             _check_models({kind: file}, problems, models)
     if len(problems) == n_before:
         for n, case in enumerate(cases, 1):
-            _check_speed(models[case.vehicle_path], case.vehicle_path, case.speed,
-                         where("cases"), f"cases[{n}]", problems)
+            check_speed(models[case.vehicle_path], case.vehicle_path, case.speed,
+                        where("cases"), f"cases[{n}]", problems)
             criterion = case.criterion or d["objective"]["criterion"]
             if case.options and not criterion.startswith("QF") and criterion != "ACC":
                 problems.append((where("cases"), f"cases[{n}].objective", f"options of "
@@ -369,7 +370,7 @@ def _cases(d: dict, files: dict, where, problems, warnings, origin, models) -> l
     return cases
 
 
-def _check_speed(vehicle, vehicle_file, speed, file, key, problems):
+def check_speed(vehicle, vehicle_file, speed, file, key, problems):
     """A run of the vehicle (its parameters, read from vehicle_file) at the speed [m/s] is
     refused above its maximum service speed."""
     limit = vehicle.max_speed
