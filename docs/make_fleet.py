@@ -15,6 +15,7 @@ from pathlib import Path
 
 from tcsim.study import fleet, plots
 from tcsim.study.results import write_csv
+from tcsim.study.runner import StudyRun
 from tcsim.study.schema import load_study
 
 DOCS = Path(__file__).resolve().parent
@@ -35,8 +36,13 @@ def main():
         noise_file = folder / "noise" / "noise.json"
         noise = json.loads(noise_file.read_text()) if noise_file.exists() else None
         if args.same_length:
-            write_csv(fleet.same_length(folder, args.workers, print), folder / SAME_LENGTH,
-                      fleet.COLUMNS)
+            run = StudyRun(load_study(folder / "resolved.yaml"), None, print,
+                           workers=args.workers)
+            try:
+                write_csv(fleet.same_length(run, folder), folder / SAME_LENGTH, fleet.COLUMNS)
+            finally:
+                if run.pool is not None:
+                    run.pool.close()
         rows = fleet.read_band(folder)
         if (folder / SAME_LENGTH).exists():
             rows += fleet.read_band(folder, SAME_LENGTH)

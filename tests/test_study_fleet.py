@@ -91,7 +91,7 @@ def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp
         in row["cases"] and row["coefficients"].startswith("A5=")
     assert len(fleet.table(rows, best)) == 2 + len(rows)
     # the families at the optimum's length, each vehicle at its speeds
-    same = fleet.same_length(out, workers=1)
+    same = fleet.same_length(runner.StudyRun(load_study(out / "resolved.yaml")), out)
     assert {r["curve"] for r in same} == {f"{f}@l0" for f in fleet.CURVES[3:]}
     assert {r["l0"] for r in same} == {best["l0"]} and len(same) == 5 * 6
     assert (out / "runs" / "same_length" / "freight_2axle" / "sine@l0" / "v70" / "run.json").exists()

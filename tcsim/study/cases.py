@@ -115,6 +115,15 @@ def aggregate(values, weights, how: str) -> float:
     raise ValueError(f"aggregate must be one of {AGGREGATES}, got {how!r}")
 
 
+def band_speeds(cases) -> list:
+    """The cases' speeds [m/s] and the midpoints between neighbours: where a robust optimum
+    is checked (a midpoint is a speed of the band table: a whole micro-km/h, 87.5 between 80
+    and 95)."""
+    speeds = sorted({c.speed for c in cases})
+    return sorted(set(speeds) | {ms(round(0.5 * (kmh(a) + kmh(b)), 6))
+                                 for a, b in zip(speeds, speeds[1:])})
+
+
 def parse_cases(items, route: dict, files: dict, where, problems) -> list:
     """The Cases of a study's ``cases:`` list (route: its resolved route section, SI; files:
     {vehicle, track: the study's files}; where(dotted key) -> the file that set it); every

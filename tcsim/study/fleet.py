@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from tcsim.study import plots
-from tcsim.study.cases import Case
+from tcsim.study.cases import Case, band_speeds
 from tcsim.study.criteria import criteria_row
 from tcsim.study.results import read_json, write_csv
 from tcsim.units import kmh
@@ -80,7 +80,6 @@ def vehicle_band(run, curves: dict, cases, root: Path, reuse_cases=True) -> list
     and track) at their speeds and between them, run by ``run`` (a StudyRun) into
     root/<vehicle>/<label>/v<speed>/ or reused from there (or, if ``reuse_cases``, from the
     case's own run, runs/<label>/<case>/, of the initial curve, the parabola and the optimum)."""
-    from tcsim.study.runner import band_speeds  # the runner imports this module
     study, template = run.study, cases[0]
     vehicle, track = template.vehicle_path, template.track_path
     name = criterion_name(study, cases)
@@ -110,29 +109,22 @@ def vehicle_band(run, curves: dict, cases, root: Path, reuse_cases=True) -> list
     return rows
 
 
-def same_length(folder, workers: int = 2, progress=None) -> list:
+def same_length(run, folder) -> list:
     """The families of practice at the optimum's length (the study's l0), each vehicle at its
-    speeds and between them, in FOLDER/runs/same_length/ (reused when there): rows of COLUMNS
-    whose curve is <family>@l0. Separates a family's shape from its length rule."""
+    speeds and between them, run by ``run`` (a StudyRun without output folder of the study
+    that a fleet result folder holds) into FOLDER/runs/same_length/ (reused when there): rows
+    of COLUMNS whose curve is <family>@l0. Separates a family's shape from its length rule."""
     from tcsim.geometry import family_curve
-    from tcsim.study.runner import StudyRun
-    from tcsim.study.schema import load_study
-    folder = Path(folder)
-    study = load_study(folder / "resolved.yaml")
+    folder, study = Path(folder), run.study
     r = study.route_data
     curves = {f"{name}@l0": family_curve(name, r["R"], r["cant"], study.l0,
                                          r["viennese_cg_height_m"] if name == "viennese" else None)
               for name in CURVES[3:]}
-    run = StudyRun(study, None, progress, workers=workers)
     run.out = folder  # the run folders' models/ are the result folder's
     run.models = run.write_models(folder)
-    try:
-        return [row for cases in groups(study.cases).values()
-                for row in vehicle_band(run, curves, cases, folder / "runs" / "same_length",
-                                        reuse_cases=False)]
-    finally:
-        if run.pool is not None:
-            run.pool.close()
+    return [row for cases in groups(study.cases).values()
+            for row in vehicle_band(run, curves, cases, folder / "runs" / "same_length",
+                                    reuse_cases=False)]
 
 
 def safety_row(folder: Path) -> dict:
@@ -178,13 +170,13 @@ def aggregates(rows, best: dict) -> dict:
     counted = [c for c in best["cases"] if c.get("criterion") != "none"]
     by = {(r["curve"], r["vehicle"], round(r["speed_kmh"], 6)): r for r in rows}
     vehicles = {c["name"]: vehicle_name(c["vehicle"]) for c in best["cases"]}
-    band_speeds = sorted({(r["vehicle"], round(r["speed_kmh"], 6)) for r in rows
-                          if r["vehicle"] in {vehicles[c["name"]] for c in counted}})
+    speeds = sorted({(r["vehicle"], round(r["speed_kmh"], 6)) for r in rows
+                     if r["vehicle"] in {vehicles[c["name"]] for c in counted}})
     out = {"cases": {}, "band": {}}
     for curve in {r["curve"] for r in rows}:
         for label, points in (("cases", [(vehicles[c["name"]], round(c["speed_kmh"], 6), c["weight"])
                                          for c in counted]),
-                              ("band", [(v, s, 1.0) for v, s in band_speeds])):
+                              ("band", [(v, s, 1.0) for v, s in speeds])):
             values = []
             for vehicle, speed, _ in points:
                 value = by[(curve, vehicle, speed)]["criterion"]

@@ -47,7 +47,7 @@ from tcsim.objectives import criterion_value, qf_stretch
 from tcsim.optimize import geometry_violations, key_of, minimize_with_penalty
 from tcsim.safety import safety_violations
 from tcsim.study import cluster, criteria, fleet, page, plots, report
-from tcsim.study.cases import Case, aggregate
+from tcsim.study.cases import Case, aggregate, band_speeds
 from tcsim.study.errors import StudyError
 from tcsim.study.journal import CASES_FILENAME, FILENAME, Journal, check_journal, dumps
 from tcsim.study.lock import folder_lock
@@ -63,7 +63,7 @@ from tcsim.study.results import (
     versions,
     write_csv,
 )
-from tcsim.units import kmh, ms
+from tcsim.units import kmh
 
 log = logging.getLogger("tcsim.study")
 STUDY_FILES = ("best.json", FILENAME, CASES_FILENAME, "resolved.yaml")  # a study's folder
@@ -806,15 +806,6 @@ def _read_if_complete(path: Path) -> dict:
         return read_json(path)
     except (FileNotFoundError, ResultFileError):
         return {}
-
-
-def band_speeds(cases) -> list:
-    """The cases' speeds [m/s] and the midpoints between neighbours: where a robust optimum
-    is checked (a midpoint is a speed of the band table: a whole micro-km/h, 87.5 between 80
-    and 95)."""
-    speeds = sorted({c.speed for c in cases})
-    return sorted(set(speeds) | {ms(round(0.5 * (kmh(a) + kmh(b)), 6))
-                                 for a, b in zip(speeds, speeds[1:])})
 
 
 def _of_case(case) -> str:
