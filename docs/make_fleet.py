@@ -13,6 +13,7 @@ from pathlib import Path
 
 from tcsim.csvfile import write_csv
 from tcsim.study import fleet, plots
+from tcsim.study.evaluator import Evaluator
 from tcsim.study.folder import ResultFolder, read_json
 from tcsim.study.schema import load_study
 
@@ -33,8 +34,9 @@ def main():
         noise = read_json(folder.noise_json) if folder.noise_json.exists() else None
         study = load_study(folder.resolved)
         if args.same_length:
-            write_csv(fleet.same_length(study, folder.root, args.workers, print),
-                      folder.same_length, fleet.COLUMNS)
+            with Evaluator(study, args.workers, progress=print) as evaluator:
+                write_csv(fleet.same_length(evaluator, folder), folder.same_length,
+                          fleet.COLUMNS)
         rows = fleet.read_band(folder.band)
         if folder.same_length.exists():
             rows += fleet.read_band(folder.same_length)

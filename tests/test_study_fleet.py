@@ -99,7 +99,8 @@ def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp
     assert len(fleet.table(rows, best, vehicles)) == 2 + len(rows)
     # the families at the optimum's length, each vehicle at its speeds
     models = sorted(folder.models.iterdir())
-    same = fleet.same_length(resolved, out, workers=1)
+    with Evaluator(resolved) as evaluator:
+        same = fleet.same_length(evaluator, folder)
     assert {r["curve"] for r in same} == {f"{f}@l0" for f in fleet.CURVES[3:]}
     assert {r["l0"] for r in same} == {best["l0"]} and len(same) == 5 * 6
     assert (folder.same_length_runs / "freight_2axle" / "sine@l0" / "v70" / "run.json").exists()

@@ -21,8 +21,7 @@ from tcsim.study import plots
 from tcsim.study.band import band_speeds
 from tcsim.study.cases import Case, aggregate
 from tcsim.study.criteria import criteria_row
-from tcsim.study.evaluator import Evaluator
-from tcsim.study.folder import RUNS, ResultFolder, curve_of, read_json
+from tcsim.study.folder import RUNS, curve_of, read_json
 from tcsim.study.lock import folder_lock
 from tcsim.units import kmh
 
@@ -113,24 +112,23 @@ def vehicle_band(evaluator, folder, curves: dict, cases, root: Path, reuse_cases
     return rows
 
 
-def same_length(study, folder, workers: int = 2, progress=None) -> list:
+def same_length(evaluator, folder) -> list:
     """The families of practice at the optimum's length (the study's l0), each vehicle at its
-    speeds and between them: rows of COLUMNS whose curve is <family>@l0, run into the result
-    folder ``folder`` (runs/same_length/, reused when there; under the folder's lock).
-    ``study``: the folder's resolved study (its models/ are the runs' vehicle and track).
-    Separates a family's shape from its length rule."""
+    speeds and between them, run by ``evaluator`` (the caller's, of the resolved study of the
+    fleet result folder ``folder``, a ResultFolder: its models/ are the runs' vehicle and
+    track) into runs/same_length/ (reused when there; under the folder's lock): rows of
+    COLUMNS whose curve is <family>@l0. Separates a family's shape from its length rule."""
     from tcsim.geometry import family_curve
-    folder = ResultFolder(folder)
+    study = evaluator.study
     r = study.route_data
     curves = {f"{name}@l0": family_curve(name, r["R"], r["cant"], study.l0,
                                          r["viennese_cg_height_m"] if name == "viennese" else None)
               for name in CURVES[3:]}
-    with Evaluator(study, workers, progress=progress) as evaluator:
-        evaluator.models = folder.read_models(study)
-        with folder_lock(folder.root, evaluator.progress):
-            return [row for cases in groups(study.cases).values()
-                    for row in vehicle_band(evaluator, folder, curves, cases,
-                                            folder.same_length_runs, reuse_cases=False)]
+    evaluator.models = folder.read_models(study)
+    with folder_lock(folder.root, evaluator.progress):
+        return [row for cases in groups(study.cases).values()
+                for row in vehicle_band(evaluator, folder, curves, cases,
+                                        folder.same_length_runs, reuse_cases=False)]
 
 
 def safety_row(run_folder: Path) -> dict:
