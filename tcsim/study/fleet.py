@@ -8,6 +8,10 @@ row per run into band.csv (:data:`COLUMNS`): the vehicle's criterion, P_CT stand
 seated, the paper's QF1 and the EN 14363 running-safety indicators, so that a designer sees
 who gains and who pays. Figures: the criterion against speed, one per vehicle (a vehicle
 whose cases have no criterion: the worst safety indicator relative to its limit).
+
+The fleet report (docs/fleet.md, docs/fleet.csv by docs/make_fleet.py) reads finished fleet
+result folders (:func:`read_band`, :func:`aggregates`, :func:`table`, :func:`summary`, the
+figures); :func:`same_length` runs the families of practice at the optimum's length.
 """
 
 from __future__ import annotations
