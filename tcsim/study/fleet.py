@@ -151,6 +151,7 @@ def safety_row(run_folder: Path) -> dict:
 CURVES = ("best", "initial", "parabola", "clothoid", "cosine", "sine", "helmert", "viennese")
 NAMES = {"best": "optimum", "initial": "Bloss", "parabola": "parabola (paper)"}
 PRACTICE = ("initial", "clothoid", "cosine", "sine", "helmert", "viennese", "parabola")
+ROW_HEIGHT = 3.5  # in: a route's row of panels in the report's figures
 REPORT_COLUMNS = ("study", "route", "cases", "criterion", "aggregate", "coefficients", "l0_m",
                   "optimum", "bloss", "parabola", "best_family", "best_family_value",
                   "noise", "evaluations", "wall_time_s")
@@ -248,7 +249,7 @@ def curves_figure(studies: dict):
     """Curvature k R and cant h / H of every family, the parabola and the optimum along the
     TC, one row of panels per route ({title: (study, best.json)})."""
     from matplotlib.figure import Figure
-    fig = Figure(figsize=(10, 3.6 * len(studies)))
+    fig = Figure(figsize=(10, ROW_HEIGHT * len(studies)))
     axes = fig.subplots(len(studies), 2, squeeze=False)
     for (title, (study, best)), (ax_k, ax_h) in zip(studies.items(), axes):
         curves = {"best": curve_of(best), "initial": study.initial,
@@ -272,7 +273,7 @@ def speed_figure(routes: dict):
     """The coach's P_CT (standing) relative to Bloss's at the same speed and the freight car's
     worst safety ratio against speed, every curve, one row per route ({title: band rows})."""
     from matplotlib.figure import Figure
-    fig = Figure(figsize=(10, 3.6 * len(routes)))
+    fig = Figure(figsize=(10, ROW_HEIGHT * len(routes)))
     axes = fig.subplots(len(routes), 2, squeeze=False)
     for (title, rows), (ax_c, ax_f) in zip(routes.items(), axes):
         bloss = {(r["vehicle"], r["speed_kmh"]): r for r in rows if r["curve"] == "initial"}
