@@ -35,8 +35,8 @@ def main():
         study = load_study(folder.resolved)
         if args.same_length:
             with Evaluator(study, args.workers, progress=print) as evaluator:
-                write_csv(fleet.same_length(evaluator, folder), folder.same_length,
-                          fleet.COLUMNS)
+                same = fleet.same_length(evaluator, folder)
+            write_csv(same, folder.same_length, fleet.COLUMNS, fleet.units(same))
         rows = fleet.read_band(folder.band)
         if folder.same_length.exists():
             rows += fleet.read_band(folder.same_length)

@@ -17,6 +17,7 @@ import numpy as np
 import pytest
 
 from tcsim.contact.pair import WheelRailPair
+from tcsim.csvfile import read_units
 from tcsim.geometry import standard_curve
 from tcsim.model.parameters import GRAVITY, builtin, load_track, load_vehicle
 from tcsim.stability import (
@@ -164,6 +165,10 @@ def test_entry_point_linear_scan(tmp_path):
     lines = (out / "stability.csv").read_text().splitlines()
     assert lines[0].startswith("speed_kmh,amplitude_mm,frequency_hz,damping_ratio,cycle")
     assert [float(line.split(",")[0]) for line in lines[1:]] == [20.0, 100.0]
+    units = read_units(out / "stability.csv")            # stability_units.csv beside it
+    assert list(units) == lines[0].split(",")
+    assert units["speed_kmh"] == "km/h" and units["frequency_hz"] == "Hz"
+    assert units["amplitude_mm"] == "mm" and units["damping_ratio"] == "-"
     assert (out / "bifurcation.png").stat().st_size > 0
     assert (out / "root_locus.png").stat().st_size > 0
     summary = json.loads((out / "stability.json").read_text())

@@ -22,7 +22,15 @@ def test_every_measure_and_the_tc_share(tmp_path, step, capsys, monkeypatch):
     before = set(tmp_path.rglob("*"))
     monkeypatch.chdir(tmp_path)
     assert main(args) == 0
-    assert set(tmp_path.rglob("*")) - before == {out}   # the table and nothing else
+    lines = capsys.readouterr().out.splitlines()   # not a terminal: a line per run, counted
+    assert [line.split("  (")[1][:17] for line in lines if " curve: ok" in line] == [
+        "1/3 simulations i", "2/3 simulations i", "3/3 simulations i"]
+    units_file = tmp_path / "table_units.csv"               # the table, its units, nothing else
+    assert set(tmp_path.rglob("*")) - before == {out, units_file}
+    units = dict(line.split(",") for line in units_file.read_text().splitlines()[1:])
+    assert list(units) == next(csv.reader(open(out)))       # every column
+    assert units["QF1_felt"] == "m/s^3" and units["l0"] == "m" and units["wall_time"] == "s"
+    assert units["TC_share_QF1_felt"] == "-" and units["ws2_arc_amplitude_mm"] == "mm"
     rows = list(csv.DictReader(open(out)))
     assert [r["curve"] for r in rows] == ["initial", "bloss", "parabola"]
     for row in rows:
@@ -69,3 +77,14 @@ def test_a_bad_lowpass_is_exit_2(tmp_path, step, capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["compare", str(path), "--lowpass-hz", "0"])
     assert exit_.value.code == 2
+
+
+def test_a_curve_of_a_multi_case_study_counts_a_simulation_per_case(tmp_path, step):
+    from tcsim.study.compare import compare
+    from tcsim.study.schema import load_study
+    cases = "cases:\n  - {speed_kmh: 80}\n  - {speed_kmh: 95}\n"
+    lines = []
+    compare([load_study(study_file(tmp_path, extra=cases))], ["initial", "parabola"],
+            progress=lines.append)
+    counted = [line.rsplit("  (", 1)[1] for line in lines if " curve (v" in line]
+    assert [c.split(" simulations")[0] for c in counted] == ["1/4", "2/4", "3/4", "4/4"]

@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from fakes import REPO, FakeSimulation, run_study, study_file, use_simulator
 
+from tcsim.csvfile import read_units
 from tcsim.study import fleet
 from tcsim.study.cli import main
 from tcsim.study.evaluator import Evaluator
@@ -56,7 +57,8 @@ def records(path):
 def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp_path,
                                                                             monkeypatch):
     use_simulator(monkeypatch, SafetyFake())
-    best = run_study(load_study(fleet_study(tmp_path)), progress=lambda line: None)
+    lines = []
+    best = run_study(load_study(fleet_study(tmp_path)), progress=lines.append)
     out = tmp_path / "out"
     journal = [r for r in records(out / "evaluations.jsonl") if r["status"] == "ok"]
     assert journal
@@ -81,6 +83,13 @@ def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp
     assert float(freight[-1]["safety_ratio"]) == pytest.approx((0.5 + 80 / 360) / 0.8)
     for vehicle in ("passenger_coach", "freight_2axle"):
         assert (out / "figures" / f"criterion_speed_{vehicle}.png").exists()
+    # band_units.csv: the coach's criterion (QF1) is the criterion column's; the band's runs
+    # are one counted task (3 curves x 2 vehicles x 3 speeds; the cases' runs reused)
+    units = read_units(out / "band.csv")
+    assert units["criterion"] == "m/s^3" and units["sumY_max_kN"] == "kN"
+    assert units["speed_kmh"] == "km/h" and list(units) == list(rows[0])
+    band = [line for line in lines if "/18 simulations" in line]
+    assert band and all(line.startswith("[fleet] ") for line in band)
     # the report's aggregates from band.csv are the study's own
     folder = ResultFolder(out)
     resolved = load_study(folder.resolved)

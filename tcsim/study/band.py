@@ -21,8 +21,8 @@ def band_speeds(cases) -> list:
 def band_check(evaluator, folder, best_curve) -> dict:
     """The study's initial curve, its parabola, its optimum (``best_curve``, None: none) and
     its band_curves across the band, run by ``evaluator`` into ``folder`` (a ResultFolder):
-    band.csv; returns {name: figure}. A case with the study's own vehicle and track is a speed
-    of the band: its run is reused."""
+    band.csv (its units in band_units.csv); returns {name: figure}. A case with the study's
+    own vehicle and track is a speed of the band: its run is reused."""
     study = evaluator.study
     curves = {"initial": study.initial, "parabola": study.parabola()}
     if best_curve is not None:
@@ -33,6 +33,6 @@ def band_check(evaluator, folder, best_curve) -> dict:
              if (c.vehicle_path, c.track_path) == (study.vehicle_path, study.track_path)}
     rows = criteria.speed_rows(evaluator, curves, {kmh(v): v for v in band_speeds(study.cases)},
                                folder.band_runs, known)
-    write_csv(rows, folder.band, criteria.SPEED_COLUMNS)
+    write_csv(rows, folder.band, criteria.SPEED_COLUMNS, criteria.speed_units([study]))
     return {"criterion_speed": plots.speed_figure(rows, study.criterion,
                                                  [c.speed_kmh for c in study.cases])}

@@ -17,6 +17,7 @@ import sys
 from pathlib import Path
 
 from tcsim.study.options import option_number
+from tcsim.study.progress import Reporter
 from tcsim.units import kmh, ms
 
 EXIT_BAD_INPUT = 2
@@ -67,23 +68,18 @@ def cmd_validate(args) -> int:
     return 0
 
 
-_QUIET = False  # -q: progress lines are not printed (set by main)
+# progress lines and bars on standard output (tcsim.study.progress); none with -q (set by main)
+_print = Reporter()
 _HANDLER = None  # the handler main() gave the logger tcsim
-
-
-def _print(line: str):
-    """A progress line (not printed with -q)."""
-    if not _QUIET:
-        print(line, flush=True)
 
 
 def _logging(quiet: bool, verbose: bool):
     """tcsim's log on stderr: notices (INFO) by default, warnings only with -q, everything
     with -v."""
     import logging
-    global _QUIET
-    _QUIET = quiet
-    global _HANDLER
+    global _HANDLER, _print
+    _print = Reporter()  # main() called again in one process: no task of an earlier call
+    _print.quiet = quiet
     logger = logging.getLogger("tcsim")
     if _HANDLER is not None:   # main() called again in one process
         logger.removeHandler(_HANDLER)
@@ -124,11 +120,11 @@ def cmd_run(args) -> int:
 
 def _result_line(best: dict, folder) -> str:
     """The one line a study's run prints (also with -q)."""
-    from tcsim.objectives import CRITERION_UNITS
+    from tcsim.study.folder import best_units
     if not best.get("admissible", True):
         return f"{best['name']}: {best['message']}; {folder}"
     return (f"{best['name']}: {best['criterion']} {best['QF']:.6g} "
-            f"{CRITERION_UNITS.get(best['criterion'], '')} (initial {best['QF_initial']:.6g}, parabola "
+            f"{best_units(best)['QF']} (initial {best['QF_initial']:.6g}, parabola "
             f"{best['QF_parabola']:.6g}), {best['evaluations']} simulations, "
             f"{best['stop_reason']}; {folder}")
 

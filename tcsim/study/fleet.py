@@ -21,10 +21,11 @@ from pathlib import Path
 import numpy as np
 
 from tcsim.csvfile import read_csv, write_csv
+from tcsim.geometry import coefficient_names
 from tcsim.study import plots
 from tcsim.study.band import band_speeds
 from tcsim.study.cases import Case, aggregate
-from tcsim.study.criteria import criteria_row
+from tcsim.study.criteria import criteria_row, criterion_unit
 from tcsim.study.folder import RUNS, curve_of, read_json
 from tcsim.study.lock import folder_lock
 from tcsim.units import kmh
@@ -33,6 +34,10 @@ COLUMNS = ("study", "vehicle", "curve", "speed_kmh", "l0", "status", "criterion_
            "criterion", "PCT_standing", "PCT_seated", "QF1", "YQ_max", "YQ_limit",
            "sumY_max_kN", "sumY_limit_kN", "dQ_Q_max", "dQ_Q_limit", "safety_ratio", "reason")
 SAFETY = (("YQ_max", "YQ_limit"), ("sumY_max_kN", "sumY_limit_kN"), ("dQ_Q_max", "dQ_Q_limit"))
+# band_units.csv (criterion's: :func:`units`)
+UNITS = dict(dict.fromkeys(COLUMNS, ""), speed_kmh="km/h", l0="m", PCT_standing="%",
+             PCT_seated="%", QF1="m/s^3", YQ_max="-", YQ_limit="-", sumY_max_kN="kN",
+             sumY_limit_kN="kN", dQ_Q_max="-", dQ_Q_limit="-", safety_ratio="-")
 SAFETY_LABEL = "safety"  # the figure of a vehicle whose cases only constrain
 
 
@@ -71,15 +76,33 @@ def band(evaluator, folder, best_curve) -> dict:
         curves["best"] = best_curve
     curves.update({name: study.family(name) for name in study.band_curves})
     rows, figures = [], {}
-    for (vehicle, track), cases in groups(study.cases).items():
-        name = criterion_name(study, cases)
-        vehicle_rows = vehicle_band(evaluator, folder, curves, cases, folder.band_runs)
-        rows += vehicle_rows
-        figures[f"criterion_speed_{vehicle_name(study, vehicle)}"] = plots.speed_figure(
-            [dict(r, criterion=r["criterion"] if name else r.get("safety_ratio"))
-             for r in vehicle_rows], name or SAFETY_LABEL, [c.speed_kmh for c in cases])
-    write_csv(rows, folder.band, COLUMNS)
+    vehicles = groups(study.cases)
+    with band_task(evaluator, "fleet band", curves, vehicles):
+        for (vehicle, track), cases in vehicles.items():
+            name = criterion_name(study, cases)
+            vehicle_rows = vehicle_band(evaluator, folder, curves, cases, folder.band_runs)
+            rows += vehicle_rows
+            figures[f"criterion_speed_{vehicle_name(study, vehicle)}"] = plots.speed_figure(
+                [dict(r, criterion=r["criterion"] if name else r.get("safety_ratio"))
+                 for r in vehicle_rows], name or SAFETY_LABEL, [c.speed_kmh for c in cases])
+    write_csv(rows, folder.band, COLUMNS, units(rows))
     return figures
+
+
+def units(rows) -> dict:
+    """The units table of rows of COLUMNS (criterion: the unit of the vehicles' criteria)."""
+    return dict(UNITS, criterion=criterion_unit(
+        r["criterion_name"] for r in rows if r["criterion_name"] != "none"))
+
+
+def band_task(evaluator, what: str, curves: dict, vehicles: dict):
+    """The progress task of a fleet's runs: every curve with each vehicle ({(vehicle, track):
+    cases}) at its band's speeds."""
+    study = evaluator.study
+    return evaluator.progress.task(
+        f"[{study.name}] {what}: {len(vehicles)} vehicles x {len(curves)} curves",
+        len(curves) * sum(len(band_speeds(cases)) for cases in vehicles.values()),
+        "simulations")
 
 
 def vehicle_band(evaluator, folder, curves: dict, cases, root: Path, reuse_cases=True) -> list:
@@ -129,8 +152,10 @@ def same_length(evaluator, folder) -> list:
                                          r["viennese_cg_height_m"] if name == "viennese" else None)
               for name in CURVES[3:]}
     evaluator.models = folder.read_models(study)
-    with folder_lock(folder.root, evaluator.progress):
-        return [row for cases in groups(study.cases).values()
+    vehicles = groups(study.cases)
+    with (folder_lock(folder.root, evaluator.progress),
+          band_task(evaluator, "families at the optimum's length", curves, vehicles)):
+        return [row for cases in vehicles.values()
                 for row in vehicle_band(evaluator, folder, curves, cases,
                                         folder.same_length_runs, reuse_cases=False)]
 
@@ -237,7 +262,8 @@ def summary(rows, best: dict, vehicles: dict, noise: dict | None) -> dict:
             "cases": cases, "criterion": best["criterion"],
             "aggregate": f"{best['aggregate']} of the criterion cases"
                          + (" relative to Bloss" if best["relative"] else ""),
-            "coefficients": ";".join(f"A{j}={a!r}" for j, a in best["coefficients"].items()),
+            "coefficients": ";".join(f"{name}={a!r}" for name, a
+                                     in coefficient_names(best["coefficients"]).items()),
             "l0_m": repr(best["l0"]), "optimum": repr(agg["best"]),
             "bloss": repr(agg["initial"]), "parabola": repr(agg["parabola"]),
             "best_family": NAMES.get(name, name), "best_family_value": repr(families[name]),

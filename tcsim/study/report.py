@@ -6,8 +6,9 @@ from pathlib import Path
 
 from tcsim.atomic import ResultFileError, write_atomic
 from tcsim.csvfile import read_csv, write_csv
-from tcsim.geometry import FAMILIES
+from tcsim.geometry import FAMILIES, coefficient_names
 from tcsim.optimize import STATUS_GEOMETRY
+from tcsim.study.criteria import criterion_unit, value_name
 from tcsim.study.folder import BEST, ResultFolder, curve_of, read_json
 from tcsim.study.journal import EVALUATIONS, JournalError, read_records
 from tcsim.study.plots import folder_figures, save, study_figures
@@ -15,6 +16,19 @@ from tcsim.study.plots import folder_figures, save, study_figures
 COLUMNS = ("route", "criterion", "degree", "R", "H_mm", "a_lim", "l0", "speed_kmh", "QF_initial",
            "QF_optimum", "ratio", "QF_parabola", "ratio_parabola", "evaluations",
            "best_evaluation", "penalty_peaks", "slope_start", "slope_end", "coefficients")
+# report.csv's and design.csv's units (report_units.csv, design_units.csv); "criterion": the
+# unit of the rows' criteria
+_UNITS = dict({c: "-" for c in ("degree", "ratio", "ratio_parabola", "evaluations",
+                                "best_evaluation", "penalty_peaks", "slope_start", "slope_end",
+                                "noise_relative", "band_worst_vs_initial", "band_worst_vs_parabola",
+                                "band_worst_vs_families", "pct_lateral_share")},
+              R="m", H_mm="mm", a_lim="m/s^2", l0="m", speed_kmh="km/h")
+_CRITERION_VALUES = ("QF_initial", "QF_optimum", "QF_parabola", "noise")
+
+
+def _units(bests: list, columns) -> dict:
+    unit = criterion_unit(value_name(b) for b in bests)
+    return {c: unit if c in _CRITERION_VALUES else _UNITS.get(c, "") for c in columns}
 
 
 def penalty_peaks(records: list) -> int:
@@ -45,8 +59,8 @@ def _row(best: dict, folder: Path) -> dict:
 
 def _coefficients_text(best: dict) -> str:
     """"A5=...;A4=...;A3=..." of best.json's optimum at full precision ("" for none)."""
-    return ";".join(f"A{j}={a!r}" for j, a in
-                    sorted((best["coefficients"] or {}).items(), key=lambda kv: -int(kv[0])))
+    return ";".join(f"{name}={a!r}" for name, a in
+                    coefficient_names(best["coefficients"] or {}).items())
 
 
 def _cell(value) -> str:
@@ -64,7 +78,7 @@ def write_report(folder, bests: list, rows=None) -> tuple[Path, Path]:
     folder.mkdir(parents=True, exist_ok=True)
     rows = rows or [_row(b, folder) for b in bests]
     csv_path, md_path = ResultFolder(folder).report_csv, ResultFolder(folder).report_md
-    write_csv(rows, csv_path, COLUMNS)
+    write_csv(rows, csv_path, COLUMNS, _units(bests, COLUMNS))
     heads = ("route", "criterion", "degree", "R [m]", "H [mm]", "a_lim [m/s^2]", "l0 [m]",
              "v [km/h]", "QF initial", "QF optimum", "optimum / initial", "QF parabola",
              "optimum / parabola", "simulations", "optimum at evaluation", "penalty peaks",
@@ -130,7 +144,7 @@ def write_design(folder, bests: list, rows=None) -> tuple[Path, Path]:
     folder = Path(folder)
     rows = rows or [_design_row(b, folder) for b in bests]
     csv_path, md_path = ResultFolder(folder).design_csv, ResultFolder(folder).design_md
-    write_csv(rows, csv_path, DESIGN_COLUMNS)
+    write_csv(rows, csv_path, DESIGN_COLUMNS, _units(bests, DESIGN_COLUMNS))
     lines = ["# Design studies", "", "Aggregates of each curve over the study's cases; the band "
              "columns compare the optimum with the initial curve, the parabola and the families "
              "(band_curves) at the cases' "
