@@ -53,7 +53,7 @@ def records(path):
 
 def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp_path,
                                                                             monkeypatch):
-    use_simulator(monkeypatch, SafetyFake())
+    sim = use_simulator(monkeypatch, SafetyFake())
     best = runner.run_study(load_study(fleet_study(tmp_path)), progress=lambda line: None)
     out = tmp_path / "out"
     journal = [r for r in records(out / "evaluations.jsonl") if r["status"] == "ok"]
@@ -95,6 +95,9 @@ def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp
     assert {r["curve"] for r in same} == {f"{f}@l0" for f in fleet.CURVES[3:]}
     assert {r["l0"] for r in same} == {best["l0"]} and len(same) == 5 * 6
     assert (out / "runs" / "same_length" / "freight_2axle" / "sine@l0" / "v70" / "run.json").exists()
+    calls = sim.calls  # asked again: every run is read back, none simulated
+    assert fleet.same_length(runner.StudyRun(load_study(out / "resolved.yaml")), out) == same
+    assert sim.calls == calls
 
 
 def test_studies_without_fleet_keys_keep_their_fingerprints(tmp_path):

@@ -27,6 +27,7 @@ COLUMNS = ("study", "vehicle", "curve", "speed_kmh", "l0", "status", "criterion_
            "sumY_max_kN", "sumY_limit_kN", "dQ_Q_max", "dQ_Q_limit", "safety_ratio", "reason")
 SAFETY = (("YQ_max", "YQ_limit"), ("sumY_max_kN", "sumY_limit_kN"), ("dQ_Q_max", "dQ_Q_limit"))
 SAFETY_LABEL = "safety"  # the figure of a vehicle whose cases only constrain
+ROW_INCHES = 3.7  # height of a row of panels (one route) in the report's figures
 
 
 def is_fleet(cases) -> bool:
@@ -120,8 +121,10 @@ def same_length(run, folder) -> list:
     curves = {f"{name}@l0": family_curve(name, r["R"], r["cant"], study.l0,
                                          r["viennese_cg_height_m"] if name == "viennese" else None)
               for name in CURVES[3:]}
-    run.out = folder  # the run folders' models/ are the result folder's
-    run.models = run.write_models(folder)
+    # the run folders name the result folder's models/, which the study's files are
+    run.out = folder
+    run.models = {(kind, path): path for case in study.cases for kind, path in
+                  (("vehicle", case.vehicle_path), ("track", case.track_path))}
     return [row for cases in groups(study.cases).values()
             for row in vehicle_band(run, curves, cases, folder / "runs" / "same_length",
                                     reuse_cases=False)]
@@ -243,7 +246,7 @@ def curves_figure(studies: dict):
     from matplotlib.figure import Figure
 
     from tcsim.study.results import curve_of
-    fig = Figure(figsize=(10, 3.6 * len(studies)))
+    fig = Figure(figsize=(10, ROW_INCHES * len(studies)))
     axes = fig.subplots(len(studies), 2, squeeze=False)
     for (title, (study, best)), (ax_k, ax_h) in zip(studies.items(), axes):
         curves = {"best": curve_of(best), "initial": study.initial,
@@ -267,7 +270,7 @@ def speed_figure(routes: dict):
     """The coach's P_CT (standing) relative to Bloss's at the same speed and the freight car's
     worst safety ratio against speed, every curve, one row per route ({title: band rows})."""
     from matplotlib.figure import Figure
-    fig = Figure(figsize=(10, 3.6 * len(routes)))
+    fig = Figure(figsize=(10, ROW_INCHES * len(routes)))
     axes = fig.subplots(len(routes), 2, squeeze=False)
     for (title, rows), (ax_c, ax_f) in zip(routes.items(), axes):
         bloss = {(r["vehicle"], round(r["speed_kmh"], 6)): r for r in rows
