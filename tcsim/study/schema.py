@@ -77,7 +77,8 @@ SCHEMA = {
         "viennese_cg_height_m": Key(float, geometry.families.CG_HEIGHT,
                                     "Viennese bend: height of the centre-of-gravity line above "
                                     "the track plane (IFC GravityCenterLineHeight); default: "
-                                    "the car body of Table 1 (0.46 + 1.04 m)", "m", 0.0,
+                                    "the car body of Table 1 (0.46 + 1.04 m); a fleet whose "
+                                    "vehicles' heights differ must give it", "m", 0.0,
                                     geometry.families.CG_HEIGHT_MAX,
                                     hint="viennese_cg_height_m is in metres (1.5, not 1500)"),
         "l0": Key(float, None, "TC length; null: max(l_f, l_psi) of (4.4)-(4.5)", "m", 1.0,
