@@ -56,7 +56,7 @@ def records(path):
 
 def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp_path,
                                                                             monkeypatch):
-    use_simulator(monkeypatch, SafetyFake())
+    sim = use_simulator(monkeypatch, SafetyFake())
     lines = []
     best = run_study(load_study(fleet_study(tmp_path)), progress=lines.append)
     out = tmp_path / "out"
@@ -114,6 +114,10 @@ def test_a_fleet_aggregates_its_criterion_cases_and_constrains_by_the_others(tmp
     assert {r["l0"] for r in same} == {best["l0"]} and len(same) == 5 * 6
     assert (folder.same_length_runs / "freight_2axle" / "sine@l0" / "v70" / "run.json").exists()
     assert sorted(folder.models.iterdir()) == models  # the runs name the folder's own models/
+    calls = sim.calls  # asked again: every run is read back, none simulated
+    with Evaluator(resolved) as evaluator:
+        assert fleet.same_length(evaluator, folder) == same
+    assert sim.calls == calls
 
 
 def test_studies_without_fleet_keys_keep_their_fingerprints(tmp_path):
