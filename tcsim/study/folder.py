@@ -19,6 +19,9 @@ into it, by relative paths), so it can be moved. It holds::
                          with cases, one such folder per case (runs/<label>/<case>/) and a
                          run.json of the aggregate
     runs/band/, band.csv with cases: the curves across the speed band (tcsim.study.band)
+    runs/same_length/, same_length.csv
+                         a fleet study's families at the optimum's length
+                         (tcsim.study.fleet.same_length, docs/make_fleet.py --same-length)
     figures/*.png        see tcsim.study.plots
     report.html          the study's page (tcsim.study.page)
     noise/               tcsim noise: noise.json, noise.csv
@@ -60,6 +63,8 @@ MODELS = "models"                        # folder of the resolved vehicle and tr
 FIGURES = "figures"
 BAND = "band.csv"                        # a multi-case study's curves across its speed band
 BAND_RUNS = "band"                       # runs/band/: their runs
+SAME_LENGTH = "same_length.csv"          # a fleet's families at the optimum's length
+SAME_LENGTH_RUNS = "same_length"         # runs/same_length/: their runs
 PAGE = "report.html"
 NOISE = "noise"                          # tcsim noise's folder
 NOISE_JSON, NOISE_CSV = "noise.json", "noise.csv"
@@ -91,6 +96,8 @@ class ResultFolder:
     figures = property(lambda self: self.root / FIGURES)
     band = property(lambda self: self.root / BAND)
     band_runs = property(lambda self: self.root / RUNS_FOLDER / BAND_RUNS)
+    same_length = property(lambda self: self.root / SAME_LENGTH)
+    same_length_runs = property(lambda self: self.root / RUNS_FOLDER / SAME_LENGTH_RUNS)
     page = property(lambda self: self.root / PAGE)
     noise = property(lambda self: self.root / NOISE)
     noise_json = property(lambda self: self.root / NOISE / NOISE_JSON)
@@ -165,6 +172,19 @@ class ResultFolder:
                          f"# {key} file of study '{study.name}', resolved from {source}\n"
                          + yaml.safe_dump(data, sort_keys=False))
         return files
+
+    def read_models(self, study) -> dict:
+        """{(key, file): file} of the folder's resolved study (read from its resolved.yaml):
+        its and its cases' vehicle and track files, already the folder's models/ (as
+        write_models returns them, so that new runs name them)."""
+        files = {(key, getattr(c, f"{key}_path")) for c in [study, *study.cases]
+                 for key in ("vehicle", "track")}
+        outside = sorted(str(f) for _, f in files
+                         if not Path(f).resolve().is_relative_to(self.models.resolve()))
+        if outside:
+            raise ResultFileError(f"{self.resolved}: names model files outside {self.models} "
+                                  f"({', '.join(outside)}): not this folder's resolved study")
+        return {k: Path(k[1]) for k in files}
 
     def write_resolved(self, study, cases, files: dict):
         """resolved.yaml: the study as it resolved, naming the folder's own copies of its
