@@ -235,8 +235,9 @@ def table(rows, best: dict, vehicles: dict) -> list:
              "Y/Q [-] | (sum Y)_2m [kN] | dQ/Q0 [-] | QF1 [m/s^3] |",
              "|---|---|---|---|---|---|---|---|---|---|"]
     order = {c: k for k, c in enumerate(CURVES)}
-    for r in sorted(rows, key=lambda r: (order.get(r["curve"], 99), r["vehicle"] != "passenger_coach",
-                                         r["speed_kmh"])):
+    judged = {r["vehicle"] for r in rows if r["criterion_name"] != "none"}
+    for r in sorted(rows, key=lambda r: (order.get(r["curve"], 99), r["vehicle"] not in judged,
+                                         r["vehicle"], r["speed_kmh"])):
         speed = f"{r['speed_kmh']:g}"
         if (r["vehicle"], r["speed_kmh"]) in cases:
             speed = f"**{speed}**"
@@ -296,27 +297,31 @@ def curves_figure(studies: dict):
 
 
 def speed_figure(routes: dict):
-    """The coach's P_CT (standing) relative to Bloss's at the same speed and the freight car's
-    worst safety ratio against speed, every curve, one row per route ({title: band rows})."""
+    """Against speed, every curve, one row per route ({title: band rows}) and one panel per
+    vehicle: a vehicle with a criterion shows it relative to Bloss's at the same speed, a
+    constraint-only one its worst safety indicator over its limit."""
     from matplotlib.figure import Figure
-    fig = Figure(figsize=(10, ROW_INCHES * len(routes)))
-    axes = fig.subplots(len(routes), 2, squeeze=False)
-    for (title, rows), (ax_c, ax_f) in zip(routes.items(), axes):
+    vehicles = list(dict.fromkeys(r["vehicle"] for rows in routes.values() for r in rows))
+    fig = Figure(figsize=(5 * len(vehicles), ROW_INCHES * len(routes)))
+    axes = fig.subplots(len(routes), len(vehicles), squeeze=False)
+    for (title, rows), row_axes in zip(routes.items(), axes):
         bloss = {(r["vehicle"], r["speed_kmh"]): r for r in rows if r["curve"] == "initial"}
+        for ax, vehicle in zip(row_axes, vehicles):
+            mine = [r for r in rows if r["vehicle"] == vehicle]
+            criterion = next((r["criterion_name"] for r in mine
+                              if r["criterion_name"] != "none"), None)
 
-        def value(r, key):
-            if key != "PCT_standing" or r.get(key) is None:
-                return r.get(key)
-            return r[key] / bloss[(r["vehicle"], r["speed_kmh"])][key]
+            def value(r):
+                if criterion is None:
+                    return r.get("safety_ratio")
+                reference = bloss[(vehicle, r["speed_kmh"])].get("criterion")
+                return None if r.get("criterion") is None else r["criterion"] / reference
 
-        for ax, vehicle, key, what in ((ax_c, "passenger_coach", "PCT_standing",
-                                        "coach: P_CT standing / Bloss's [-]"),
-                                       (ax_f, "freight_2axle", "safety_ratio",
-                                        "freight car: worst safety / limit [-]")):
+            what = (f"{vehicle}: {criterion} / Bloss's [-]" if criterion
+                    else f"{vehicle}: worst safety / limit [-]")
             for label in CURVES:
-                points = sorted((r["speed_kmh"], value(r, key)) for r in rows
-                                if r["curve"] == label and r["vehicle"] == vehicle
-                                and r.get(key) is not None)
+                points = sorted((r["speed_kmh"], value(r)) for r in mine
+                                if r["curve"] == label and value(r) is not None)
                 if points:
                     ax.plot(*zip(*points), marker="o", ms=3,
                             **dict(plots.STYLE[label], label=NAMES.get(label, label)))
@@ -324,5 +329,5 @@ def speed_figure(routes: dict):
             ax.set_xlabel("speed [km/h]")
             ax.set_ylabel(what, fontsize=8)
             ax.grid(alpha=0.3)
-        ax_c.legend(fontsize=7)
+        row_axes[0].legend(fontsize=7)
     return fig
