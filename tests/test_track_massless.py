@@ -5,6 +5,7 @@ with Kalker's linear creep, and its equivalence with the paper's discrete track.
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import tcsim
@@ -119,6 +120,29 @@ def test_spin_is_quasi_static_or_damped_by_creep_as_on_the_papers_track():
                                  "damping_kNs_per_m": 200},
                     "lateral": {"mass_kg": 500, "stiffness_kN_per_m": 2.5e4,
                                 "damping_kNs_per_m": 500}})
+
+
+def test_a_run_does_not_depend_on_the_runs_before_it_in_its_process():
+    """A study's worker process runs one simulation after another with the same vehicle and
+    track objects: curve A, then curve B at another speed, then A again gives A's run bit for
+    bit (the balances' warm start, the contact tables and Exudyn's system start afresh)."""
+    from tcsim.geometry import Route, standard_curve
+    from tcsim.simulate import simulate
+    vehicle = load_vehicle(builtin("vehicle", "freight_2axle"))
+    track = load_track(builtin("track", "flexible_massless"))
+
+    def run(l0, speed):
+        route = Route(standard_curve(degree=5, R=600.0, H=0.1, l0=l0), straight_length=20.0,
+                      arc_length=15.0, run_out=5.0)
+        return simulate(route, vehicle, track, speed, settings={"max_step": 0.004})
+
+    first, other, again = run(30.0, SPEED), run(20.0, 1.2 * SPEED), run(30.0, SPEED)
+    assert [r.status for r in (first, other, again)] == ["ok"] * 3
+    assert other.summary["QF1"] != first.summary["QF1"]
+    assert again.summary["QF1"] == first.summary["QF1"]
+    assert again.summary["steps"] == first.summary["steps"]
+    for column in ("Q1L", "Y1R", "ws1_y", "ws1_spin", "rail_z_1L", "track_y_1"):
+        assert np.array_equal(again.timeseries[column], first.timeseries[column]), column
 
 
 @pytest.mark.slow
