@@ -16,7 +16,8 @@ from tcsim.study.schema import StudyError, load_study
 def test_builtin_names_list_the_shipped_files():
     assert {"freight_2axle", "variants/gauge_1440"} <= set(builtin.names("vehicle"))
     assert set(builtin.names("track")) == {"flexible_discrete", "flexible_massless",
-                                           "flexible_massless_spin", "rigid"}
+                                           "flexible_massless_damped", "flexible_massless_spin",
+                                           "rigid"}
     assert {"smoke", "base", "table2", "experiments/route01_rigid"} <= set(builtin.names("study"))
     with pytest.raises(ValueError, match="no built-in vehicle file 'tgv'.*freight_2axle"):
         builtin_parameters("vehicle", "tgv")

@@ -145,6 +145,27 @@ def test_a_run_does_not_depend_on_the_runs_before_it_in_its_process():
         assert np.array_equal(again.timeseries[column], first.timeseries[column]), column
 
 
+def test_the_reduced_rail_damper_damps_the_wheelsets_bounce_as_the_papers_track_does():
+    """The wheelsets' bounce on the pad springs in series with Hertz (27-64 Hz in the tangent
+    on the straight): the paper's track damps it with its rail dampers (damping ratio 0.38),
+    the massless rail without its damper hardly (0.07); with rail_damper: reduced (c_t at the
+    quasi-static rail's rate) it is the paper's again, and no stiff mode holds the step."""
+    from tcsim.stability import Linearization, dopri5_step_limit
+    vehicle = load_vehicle(builtin("vehicle", "freight_2axle"))
+
+    def bounce(track):
+        lam = np.linalg.eigvals(Linearization(vehicle, load_track(builtin("track", track)),
+                                              SPEED).matrix)
+        zeta = min(-x.real / abs(x) for x in lam if 2 * math.pi * 27 < x.imag < 2 * math.pi * 64)
+        return zeta, min(dopri5_step_limit([x]) for x in lam if x.real < 0)
+
+    (paper, _), (undamped, _), (damped, limit) = (bounce(t) for t in (
+        "flexible_discrete", "flexible_massless", "flexible_massless_damped"))
+    assert undamped < 0.5 * paper
+    assert damped == pytest.approx(paper, rel=0.15)
+    assert limit > 4e-3
+
+
 @pytest.mark.slow
 def test_route_2_on_the_massless_track_gives_the_papers_design_criteria():
     """Route 2 (Bloss, 72.66 m, 130.21 km/h): the design criteria on the massless track

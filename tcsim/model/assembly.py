@@ -118,6 +118,7 @@ class VehicleTrackSystem:
                             wr.TRACK_MASSLESS if self.massless else wr.TRACK_RIGID)
         p[wr.P_KT], p[wr.P_KTY] = track.vertical_stiffness, track.lateral_stiffness
         p[wr.P_CTY] = track.lateral_damping
+        p[wr.P_CT] = track.vertical_damping if track.rail_damper == "reduced" else 0.0
         p[wr.P_SPIN_DYNAMIC] = 1.0 if track.spin == "dynamic" else 0.0
         p[wr.P_QS_TOLERANCE] = wr.QS_TOLERANCE_SETUP     # QS_TOLERANCE once set up (below)
         self.compiled_suspension = bool(compiled_suspension)

@@ -193,7 +193,7 @@ TRACK = {
     "lateral": _mass_spring_damper("track mass under each wheelset (m_ty), moving laterally"),
 }
 # the massless track's tables: its masses are not allowed; the vertical damper is declared (the
-# paper's c_t) though the quasi-static rail does not use it
+# paper's c_t), used by the quasi-static rail with rail_damper: reduced
 MASSLESS_TRACK = dict(TRACK, vertical=_spring_damper("the rail's vertical (k_t, c_t; c_t unused: "
                                                       "quasi-static)"),
                       lateral=_spring_damper("the track's lateral (k_ty, c_ty), in series with "
@@ -204,8 +204,17 @@ MASSLESS_TRACK = dict(TRACK, vertical=_spring_damper("the rail's vertical (k_t, 
                                "stiff mode); dynamic, integrated with the wheelset's inertia "
                                "as on the paper's track (its relaxation, about 0.3 ms, holds "
                                "the step; for vehicles whose creep saturates in two-point "
-                               "contact, docs/results.md)"))
-TRACK_REFERENCE = dict(TRACK, spin=MASSLESS_TRACK["spin"])   # every type's keys (docs/keys.md)
+                               "contact, docs/results.md)"),
+                      rail_damper=Key(("none", "reduced"), "none",
+                                      "(massless only) the rail's vertical damper c_t: none, "
+                                      "unused by the quasi-static rail; reduced, c_t at the "
+                                      "rail's quasi-static rate (the wheel's vertical velocity "
+                                      "at its contacts times k_H / (k_t + k_H), Hertz's share; "
+                                      "no stiff mode): damps the wheelsets' bounce on the pad "
+                                      "springs, which grows without it in the coach's two-point "
+                                      "contact (docs/results.md)"))
+TRACK_REFERENCE = dict(TRACK, spin=MASSLESS_TRACK["spin"],      # every type's keys (docs/keys.md)
+                       rail_damper=MASSLESS_TRACK["rail_damper"])
 _FLEXIBLE_ONLY = ("vertical", "lateral")
 
 
@@ -310,7 +319,7 @@ class TrackParameters:
     """Discrete track (Table 1): rigid, or a rail mass on a spring and damper under each wheel
     (vertical) and a track mass under each wheelset (lateral); [kg], [N/m], [N s/m]. massless:
     the same springs and dampers without the masses (TRACK's type key), spin: quasi_static or
-    dynamic (MASSLESS_TRACK's spin key)."""
+    dynamic, rail_damper: none or reduced (MASSLESS_TRACK's keys)."""
 
     name: str
     rigid: bool
@@ -322,6 +331,7 @@ class TrackParameters:
     lateral_stiffness: float = 0.0
     lateral_damping: float = 0.0
     spin: str = "quasi_static"
+    rail_damper: str = "none"
     source: str = field(default="", compare=False)
 
 
@@ -506,7 +516,7 @@ def load_track(path_or_dict) -> TrackParameters:
         vertical_damping=1e3 * v["damping_kNs_per_m"],
         lateral_mass=lat.get("mass_kg", 0.0), lateral_stiffness=1e3 * lat["stiffness_kN_per_m"],
         lateral_damping=1e3 * lat["damping_kNs_per_m"], spin=d.get("spin", "quasi_static"),
-        source=_source(origin, source),
+        rail_damper=d.get("rail_damper", "none"), source=_source(origin, source),
     )
 
 

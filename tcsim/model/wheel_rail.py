@@ -46,10 +46,11 @@ from tcsim.jit import njit
 # P_FLEXIBLE is the track model (TRACK_*); P_KT, P_KTY, P_CTY: the massless track's vertical
 # stiffness, lateral stiffness [N/m] and damping [N s/m]; P_QS_TOLERANCE: the residual [N] to
 # which its quasi-static balances are solved; P_SPIN_DYNAMIC 1: its wheelsets' spins integrated
-# with their inertia (the paper's), 0: their quasi-static balance (_wheelset_massless)
+# with their inertia (the paper's), 0: their quasi-static balance (_wheelset_massless); P_CT:
+# the rail damper [N s/m] at the quasi-static rail's rate (0: none)
 (P_SPEED, P_S_START, P_KP, P_KD, P_R0, P_HALF_BASE, P_MU, P_G, P_NU, P_FLEXIBLE, P_SUSPENSION,
- P_WHEELSETS, P_TRACK_BASE, P_KT, P_KTY, P_CTY, P_QS_TOLERANCE, P_SPIN_DYNAMIC) = range(18)
-N_PARAMETERS = 18
+ P_WHEELSETS, P_TRACK_BASE, P_KT, P_KTY, P_CTY, P_QS_TOLERANCE, P_SPIN_DYNAMIC, P_CT) = range(19)
+N_PARAMETERS = 19
 TRACK_RIGID, TRACK_DISCRETE, TRACK_MASSLESS = 0, 1, 2
 # suspension table, one row per element between body i and body j (node offsets in q): marker
 # points in the bodies' frames [m], stiffness [N/m], damping [N s/m] and offset [m] in body i's
@@ -430,7 +431,8 @@ def _wheelset_massless(q, qt, o, base, par, ds, pos, dpos, rot, tables, s_guess,
     Jacobians: Hertz's dN/dpen = 1.5 N / pen and the linear Kalker coefficients; warm-started
     from the last call, warm (N_WARM,), to par[P_QS_TOLERANCE]):
     - each rail's deflection w (down along b): k_t w = the contact force along b (the pad spring
-      in series with Hertz; every contact's penetration less w cos(gamma));
+      in series with Hertz; every contact's penetration less w cos(gamma)), with par[P_CT] > 0
+      k_t w + c_t dw/dt, dw/dt the rail's quasi-static rate;
     - the lateral element (k_ty, c_ty in parallel, in series with the contact): its rate from
       k_ty y + c_ty dy/dt = -(lateral contact force on the wheelset), y = qt[base];
       force[base] = dy/dt (a unit mass whose velocity is y: Exudyn integrates it explicitly);
@@ -471,6 +473,9 @@ def _wheelset_massless(q, qt, o, base, par, ds, pos, dpos, rot, tables, s_guess,
     dynamic = par[P_SPIN_DYNAMIC] > 0.5
     rz = np.empty(2)
     jz = np.empty(2)
+    vz = np.empty(2)
+    nz = np.empty(2)
+    ct = par[P_CT]
     for it in range(QS_ITERATIONS):
         wx, wy, wz = wt[0] + dspin * axle[0], wt[1] + dspin * axle[1], wt[2] + dspin * axle[2]
         fw0 = fw1 = fw2 = 0.0
@@ -479,6 +484,7 @@ def _wheelset_massless(q, qt, o, base, par, ds, pos, dpos, rot, tables, s_guess,
         r_s = j_s = 0.0
         for side in range(2):
             rz[side], jz[side] = kt * w[side], kt
+            vz[side] = nz[side] = 0.0
             for field in (D_Q, D_Y, D_XI, D_ETA, D_SPIN, D_GAMMA, D_GAMMA_MAX, D_RADIUS, D_A,
                           D_B, D_N):
                 diag[row + side, field] = 0.0
@@ -514,6 +520,8 @@ def _wheelset_massless(q, qt, o, base, par, ds, pos, dpos, rot, tables, s_guess,
             # the balances' residuals and their diagonal derivatives (linear creep)
             rz[side] -= f_z
             jz[side] += 1.5 * N / pen * cg * cg
+            vz[side] += N * (vt[2] + wx * ay - wy * ax)
+            nz[side] += N
             r_y += f_y
             j_y += 8.0 * a * a * b / (3.0 * l2) * cg * cg / V
             lever = axle[1] * az - axle[2] * ay
@@ -532,6 +540,12 @@ def _wheelset_massless(q, qt, o, base, par, ds, pos, dpos, rot, tables, s_guess,
                 diag[d_row, D_RADIUS] = patch[i, M_RADIUS]
                 diag[d_row, D_A] = a
                 diag[d_row, D_B] = b
+        for side in range(2):
+            # c_t dw/dt, the rail following the wheel's (load-weighted) vertical velocity by
+            # Hertz's share k_H / (k_t + k_H): the series Kelvin element far below its 1 kHz
+            # corner, so no stiff mode
+            if nz[side] > 0.0:
+                rz[side] -= ct * (jz[side] - kt) / jz[side] * vz[side] / nz[side]
         if dynamic:
             r_s = j_s = 0.0
         if (max(abs(rz[0]), abs(rz[1]), abs(r_y), abs(r_s) / r0) < par[P_QS_TOLERANCE]

@@ -161,7 +161,7 @@ def reference(kinds=("study", "vehicle", "track")) -> str:
             "the files. Every file may `extends:` another (relative to itself, or a built-in "
             "file's name): mappings merge key by key. A track of type rigid has no vertical "
             "and lateral sections; one of type massless has no mass_kg in them, and only it has "
-            "spin.", ""]
+            "spin and rail_damper.", ""]
     return "\n".join(head) + "\n" + config.markdown(
         {tables[k][0]: tables[k][1] for k in kinds})
 
