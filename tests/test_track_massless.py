@@ -5,6 +5,7 @@ with Kalker's linear creep, and its equivalence with the paper's discrete track.
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 import tcsim
@@ -119,6 +120,50 @@ def test_spin_is_quasi_static_or_damped_by_creep_as_on_the_papers_track():
                                  "damping_kNs_per_m": 200},
                     "lateral": {"mass_kg": 500, "stiffness_kN_per_m": 2.5e4,
                                 "damping_kNs_per_m": 500}})
+
+
+def test_a_run_does_not_depend_on_the_runs_before_it_in_its_process():
+    """A study's worker process runs one simulation after another with the same vehicle and
+    track objects: curve A, then curve B at another speed, then A again gives A's run bit for
+    bit (the balances' warm start, the contact tables and Exudyn's system start afresh)."""
+    from tcsim.geometry import Route, standard_curve
+    from tcsim.simulate import simulate
+    vehicle = load_vehicle(builtin("vehicle", "freight_2axle"))
+    track = load_track(builtin("track", "flexible_massless"))
+
+    def run(l0, speed):
+        route = Route(standard_curve(degree=5, R=600.0, H=0.1, l0=l0), straight_length=20.0,
+                      arc_length=15.0, run_out=5.0)
+        return simulate(route, vehicle, track, speed, settings={"max_step": 0.004})
+
+    first, other, again = run(30.0, SPEED), run(20.0, 1.2 * SPEED), run(30.0, SPEED)
+    assert [r.status for r in (first, other, again)] == ["ok"] * 3
+    assert other.summary["QF1"] != first.summary["QF1"]
+    assert again.summary["QF1"] == first.summary["QF1"]
+    assert again.summary["steps"] == first.summary["steps"]
+    for column in ("Q1L", "Y1R", "ws1_y", "ws1_spin", "rail_z_1L", "track_y_1"):
+        assert np.array_equal(again.timeseries[column], first.timeseries[column]), column
+
+
+def test_the_reduced_rail_damper_damps_the_wheelsets_bounce_as_the_papers_track_does():
+    """The wheelsets' bounce on the pad springs in series with Hertz (27-64 Hz in the tangent
+    on the straight): the paper's track damps it with its rail dampers (damping ratio 0.38),
+    the massless rail without its damper hardly (0.07); with rail_damper: reduced (c_t at the
+    quasi-static rail's rate) it is the paper's again, and no stiff mode holds the step."""
+    from tcsim.stability import Linearization, dopri5_step_limit
+    vehicle = load_vehicle(builtin("vehicle", "freight_2axle"))
+
+    def bounce(track):
+        lam = np.linalg.eigvals(Linearization(vehicle, load_track(builtin("track", track)),
+                                              SPEED).matrix)
+        zeta = min(-x.real / abs(x) for x in lam if 2 * math.pi * 27 < x.imag < 2 * math.pi * 64)
+        return zeta, min(dopri5_step_limit([x]) for x in lam if x.real < 0)
+
+    (paper, _), (undamped, _), (damped, limit) = (bounce(t) for t in (
+        "flexible_discrete", "flexible_massless", "flexible_massless_damped"))
+    assert undamped < 0.5 * paper
+    assert damped == pytest.approx(paper, rel=0.15)
+    assert limit > 4e-3
 
 
 @pytest.mark.slow
