@@ -15,7 +15,7 @@ NAMES = (result_folder.BEST, result_folder.RUN, result_folder.JOURNAL,
          result_folder.CASES_JOURNAL, result_folder.RESOLVED, result_folder.RUNS_FOLDER,
          result_folder.MODELS, result_folder.FIGURES, result_folder.BAND, result_folder.PAGE,
          result_folder.NOISE_JSON, result_folder.NOISE_CSV,  # (noise/: also a key's name)
-         result_folder.SAME_LENGTH,
+         result_folder.SAME_LENGTH, result_folder.SIMULATION,  # (f"simulate_{curve}")
          *result_folder.MULTI_FILES)
 
 

@@ -370,7 +370,7 @@ def simulate_curve(study, which: str, out: Path | None = None, progress=None) ->
     """One simulation of a named curve (tcsim.study.folder.named_curve) into ``out``
     (default <output>/simulate_<which>); returns its run.json content."""
     curve = named_curve(study, which)
-    folder = ResultFolder(out if out else Path(study.output) / f"simulate_{which}")
+    folder = ResultFolder(out) if out else ResultFolder.simulation(study.output, which)
     folder.check_run_folder()
     with Evaluator(study, progress=progress) as evaluator:
         if which != "initial":

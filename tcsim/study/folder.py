@@ -67,6 +67,7 @@ SAME_LENGTH = "same_length.csv"          # a fleet's families at the optimum's l
 SAME_LENGTH_RUNS = "same_length"         # runs/same_length/: their runs
 PAGE = "report.html"
 NOISE = "noise"                          # tcsim noise's folder
+SIMULATION = "simulate_"                 # <output>/simulate_<curve>/: tcsim simulate's
 NOISE_JSON, NOISE_CSV = "noise.json", "noise.csv"
 REPORT_MD, REPORT_CSV = "report.md", "report.csv"   # beside a multi-route study's routes
 DESIGN_MD, DESIGN_CSV = "design.md", "design.csv"   # beside a design study's routes
@@ -106,6 +107,11 @@ class ResultFolder:
     report_csv = property(lambda self: self.root / REPORT_CSV)
     design_md = property(lambda self: self.root / DESIGN_MD)
     design_csv = property(lambda self: self.root / DESIGN_CSV)
+
+    @staticmethod
+    def simulation(output, which: str) -> "ResultFolder":
+        """<output>/simulate_<which>/: the default folder of `tcsim simulate --curve WHICH`."""
+        return ResultFolder(Path(output) / f"{SIMULATION}{which}")
 
     @staticmethod
     def run_name(label: str) -> str:
