@@ -83,6 +83,11 @@ class PowellSettings:
         return asdict(self)
 
 
+# the simulation budget (a study's optimizer.i_lim, tcsim.run's max_evals, --max-evals)
+I_LIM_KEY = Key(int, 100, "maximum number of simulations (with cases: of evaluations, each one "
+                "simulation per case)", "", 1, 100000)
+
+
 # the keys of PenaltySettings (the study files' optimizer.penalty section)
 PENALTY_KEYS = {
     "initial_weight": Key(float, 1000.0, "r_0", "-", 1e-12, 1e12),

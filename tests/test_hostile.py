@@ -225,6 +225,7 @@ def test_numpy_values_paths_and_tuples_are_plain_values(tmp_path):
     ({"out_dir": 123}, "out_dir"), ({"out_dir": "a\0b"}, "out_dir"), ({"workers": "2"}, "workers"),
     ({"workers": 0}, "workers"), ({"workers": 2.0}, "workers"), ({"workers": True}, "workers"),
     ({"workers": 10**6}, "workers"), ({"progress": "print"}, "progress"),
+    ({"max_evals": 0}, "max_evals"), ({"max_evals": 100001}, "max_evals"),
 ])
 def test_run_with_a_wrong_argument_names_it_before_anything_runs(tmp_path, kwargs, argument,
                                                                   monkeypatch):
@@ -243,3 +244,11 @@ def test_load_study_output_of_the_wrong_type_is_named():
 def test_simulation_result_load_of_no_folder_names_the_argument():
     with pytest.raises(ArgumentError, match="SimulationResult.load: folder"):
         tcsim.SimulationResult.load(None)
+
+
+def test_max_evals_takes_the_range_of_optimizer_i_lim(tmp_path, monkeypatch):
+    """tcsim.run's max_evals is the CLI's --max-evals and a study's i_lim: one range."""
+    study = load_study(study_file(tmp_path))
+    use_simulator(monkeypatch, FakeSimulation())
+    with pytest.raises(ArgumentError, match=r"max_evals: expected an integer in \[1, 100000\]"):
+        study.run(max_evals=100001)  # (it had the worker count's range, [1, 256])

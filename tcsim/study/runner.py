@@ -20,7 +20,7 @@ import numpy as np
 
 from tcsim import geometry, jit
 from tcsim.config import ArgumentError
-from tcsim.optimize import geometry_violations, key_of, minimize_with_penalty
+from tcsim.optimize import I_LIM_KEY, geometry_violations, key_of, minimize_with_penalty
 from tcsim.study import cluster, evaluator, fleet, page, plots, report
 from tcsim.study.band import band_check
 from tcsim.study.errors import callable_argument, count_argument, path_argument
@@ -309,7 +309,7 @@ def run(study, out_dir=None, workers: int = 1, scheduler: str | None = None, pro
         raise ArgumentError([(function, "scheduler", "expected tcp://HOST:PORT, 'local' or "
                               f"None, got {type(scheduler).__name__}")])
     if max_evals is not None:
-        count_argument(function, "max_evals", max_evals)
+        count_argument(function, "max_evals", max_evals, I_LIM_KEY.hi)
     if hasattr(study, "studies"):
         return _run_routes(study, out_dir, workers, scheduler, progress, max_evals)
     return run_route(study, out_dir, progress, max_evals, workers, scheduler)

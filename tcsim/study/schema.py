@@ -23,6 +23,7 @@ from tcsim.config import ArgumentError, ConfigError, Key
 from tcsim.objectives import BEYOND_TC, NAMED_CRITERIA, OBJECTIVE_KEYS
 from tcsim.optimize import (
     CONDITION_KEYS,
+    I_LIM_KEY,
     PENALTY_KEYS,
     POWELL_KEYS,
     ROUNDING,
@@ -133,8 +134,7 @@ SCHEMA = {
                       "limit - 1)"),
     },
     "optimizer": {
-        "i_lim": Key(int, 100, "maximum number of simulations (with cases: of evaluations, "
-                     "each one simulation per case)", "", 1, 100000),
+        "i_lim": I_LIM_KEY,
         "first_direction": Key(("parabola",), "parabola",
                                "Powell's first search direction: from the initial curve towards "
                                "the parabola of the same length (IDZ=1; the curves between two "
