@@ -13,7 +13,6 @@ import numpy as np
 
 from tcsim.atomic import atomic_path, write_atomic
 from tcsim.csvfile import write_csv
-from tcsim.model.parameters import builtin
 from tcsim.stability.figures import bifurcation_figure, root_locus_figure
 from tcsim.stability.linear import hunting, linear_critical_speed, linear_scan
 from tcsim.stability.nonlinear import (
@@ -114,11 +113,6 @@ def stability_table(vehicle, track, speeds_kmh, nonlinear=True, length=RUN_LENGT
     return rows, modes, critical
 
 
-def _parameter_file(kind, name):
-    path = Path(name)
-    return path if path.suffix in (".yaml", ".yml") or path.exists() else builtin(kind, name)
-
-
 def write_results(out, vehicle, track, speeds_kmh, nonlinear=True, length=RUN_LENGTH,
                   small=SMALL_DISTURBANCE, large=LARGE_DISTURBANCE,
                   linear_step_kmh=LINEAR_STEP_KMH, arc=None, progress=True):
@@ -137,12 +131,13 @@ def write_results(out, vehicle, track, speeds_kmh, nonlinear=True, length=RUN_LE
                                              tc_family=getattr(arc.curve, "family", None),
                                              tc_length_m=arc.curve.l0,
                                              cant_pivot=arc.cant_pivot)
+    modes_hunting = [hunting(m) for m in modes.values()]
     write_atomic(out / "stability.json", json.dumps(dict(
         critical, vehicle=vehicle.name, track=track.name, speeds_kmh=speeds, arc=arc_info,
         small_disturbance_mm=1e3 * small, large_disturbance_mm=1e3 * large,
         run_length_m=length, linear_speeds_kmh=list(modes),
-        linear_damping_ratio=[hunting(ms).damping_ratio for ms in modes.values()],
-        linear_frequency_hz=[hunting(ms).frequency for ms in modes.values()]), indent=2))
+        linear_damping_ratio=[h.damping_ratio for h in modes_hunting],
+        linear_frequency_hz=[h.frequency for h in modes_hunting]), indent=2))
     for name, fig in (("bifurcation.png", bifurcation_figure(rows, critical, arc)),
                       ("root_locus.png", root_locus_figure(modes))):
         with atomic_path(out / name) as tmp:

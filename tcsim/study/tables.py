@@ -7,7 +7,7 @@ into one row per evaluation, the units in ``frame.attrs["units"]``.
 from __future__ import annotations
 
 from tcsim.geometry import coefficient_names
-from tcsim.study.plots import QF_UNITS
+from tcsim.objectives import CRITERION_UNITS
 
 # record keys kept as columns, in this order: (key, unit)
 _COLUMNS = (("i", "-"), ("status", ""), ("reason", ""), ("phi", None), ("penalty", None),
@@ -28,7 +28,7 @@ def evaluations_frame(records: list, criterion: str):
     the coefficients A_j, each condition's violation (``constraint_<name>``) and, in a
     multi-case study, each case's value (``case_<name>``)."""
     pd = _pandas()
-    unit = QF_UNITS.get(criterion, "?")
+    unit = CRITERION_UNITS.get(criterion, "?")
     rows, units = [], {criterion: unit}
     for r in records:
         row = {"i": r.get("i"), "status": r.get("status"), "reason": r.get("reason"),
