@@ -48,7 +48,6 @@ import json
 import logging
 import math
 import os
-import re
 import time
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -547,7 +546,7 @@ def summary_units(summary: dict) -> dict:
     for key, value in summary.items():
         if isinstance(value, bool) or not isinstance(value, (int, float, list)):
             continue
-        units[key] = next((u for pattern, u in _SUMMARY_UNITS if re.fullmatch(pattern, key)), "?")
+        units[key] = timeseries.unit(key, _SUMMARY_UNITS)
     return units
 
 

@@ -34,9 +34,10 @@ _UNITS = (
 )
 
 
-def unit(column: str) -> str:
-    """The unit of a time-series column (``?`` for a column this table does not know)."""
-    for pattern, name in _UNITS:
+def unit(column: str, table=_UNITS) -> str:
+    """The unit of a time-series column, or of a key of another (pattern, unit) table (``?``
+    for a name the table does not know)."""
+    for pattern, name in table:
         if re.fullmatch(pattern, column):
             return name
     return "?"
